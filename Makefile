@@ -19,10 +19,14 @@ $(STAMP): requirements.txt constraints.txt setup.py setup.cfg package.xml rail_r
 
 install: $(STAMP)
 
-# the main job: the reference scenario through the LTD (IRS 40421 side) and the MB trio (EN 14363 side)
+# the main job: a dozen existing-wagon samples (campaigns/smoke.yaml) with every stage that exists, through one
+# ROS 2 node graph recorded to a bag (out/smoke/_graph/NNN/bag), then the campaign report, whose path is the last
+# line. Exit 1 of the run = some samples failed (recorded in their rows): the report is still written. A re-run
+# resumes: finished samples are skipped.
 run: $(STAMP)
-	$(BIN)/rail-safety ltd scenarios/reference.yaml --out out/reference/ltd
-	$(BIN)/rail-safety mb scenarios/reference.yaml --ltd out/reference/ltd --out out/reference/mb
+	ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST $(BIN)/rail-safety campaign run campaigns/smoke.yaml --out out/smoke \
+	  --via-graph || [ $$? -eq 1 ]
+	$(BIN)/rail-safety campaign report out/smoke
 
 # headless Chromium (Debian package) for the campaign report's browser test; installed when root
 browser:

@@ -93,6 +93,13 @@ class PLCFGrid:
                      + (1 - u) * v * z[i, j + 1] + u * v * z[i + 1, j + 1])
 
 
+def _grid(grids: Mapping[str, Any], wagon_type: str, origin: str) -> Any:
+    """The grid of one wagon type; an unknown type raises, naming the types there are."""
+    if wagon_type not in grids:
+        raise InputError("wagon_type", wagon_type, f"one of {sorted(grids)} (types of {origin})")
+    return grids[wagon_type]
+
+
 @dataclasses.dataclass(frozen=True)
 class PLCFTable:
     """User-replaceable PLCF table (IRS 40421 values or the default model), by wagon type."""
@@ -103,15 +110,12 @@ class PLCFTable:
 
     def plcf_N(self, wagon_type: str, axle_load_t: float, curve_radius_m: float) -> float:
         """Bilinear PLCF (N) at an axle load (t) and curve radius (m); outside the grid raises."""
-        if wagon_type not in self.grids:
-            raise InputError("wagon_type", wagon_type, f"one of {sorted(self.grids)} (types of {self.origin})")
-        return self.grids[wagon_type](axle_load_t, curve_radius_m, f"{self.origin}:{wagon_type}")
+        return _grid(self.grids, wagon_type, self.origin)(axle_load_t, curve_radius_m, f"{self.origin}:{wagon_type}")
 
     def branch(self, wagon_type: str, axle_load_t: float, curve_radius_m: float) -> str:
         """Governing PLCF branch ("nadal", "prudhomme", "cap", ties joined by '+'; "table" if not recorded)."""
-        if wagon_type not in self.grids:
-            raise InputError("wagon_type", wagon_type, f"one of {sorted(self.grids)} (types of {self.origin})")
-        return self.grids[wagon_type].branch(axle_load_t, curve_radius_m, f"{self.origin}:{wagon_type}")
+        return _grid(self.grids, wagon_type, self.origin).branch(axle_load_t, curve_radius_m,
+                                                                 f"{self.origin}:{wagon_type}")
 
     def to_yaml(self, description: str = "") -> str:
         """Serialise in the format :func:`parse_plcf_table` reads (values in kN)."""
@@ -240,9 +244,7 @@ class PaperPLCFTable:
 
     def plcf_N(self, wagon_type: str, load_fraction: float, curve_radius_m: float) -> float:
         """PLCF (N) at a payload fraction (0 empty .. 1 loaded) and radius (m); outside the radii raises."""
-        if wagon_type not in self.grids:
-            raise InputError("wagon_type", wagon_type, f"one of {sorted(self.grids)} (types of {self.origin})")
-        return self.grids[wagon_type](load_fraction, curve_radius_m, f"{self.origin}:{wagon_type}")
+        return _grid(self.grids, wagon_type, self.origin)(load_fraction, curve_radius_m, f"{self.origin}:{wagon_type}")
 
     def to_yaml(self, description: str = "") -> str:
         data: dict[str, Any] = {"description": description or "Permissible LCF table (IRS 40421)",

@@ -2,11 +2,15 @@
 
 - ``run SPEC.yaml --out DIR [--workers N] [--scheduler ADDRESS] [--samples N] [--seed S]
   [--regime P|G] [--stages ltd,mb,twin] [--lcf-sources] [--retry-errors] [--no-progress]``
+- ``run SPEC.yaml --out DIR --via-graph [--rate HZ] [--run-timeout S] [--node-logs]``: the same
+  campaign through one running ROS 2 node graph, one sample after another, recorded to a bag in
+  DIR/_graph/NNN/bag (rail_ros.campaign_graph); the same rows, the same resume rules
 - ``report DIR``: self-contained HTML report in DIR/_report/report.html (path printed)
 - ``compare DIR_NEW DIR_ACCEPTED``: IRS 40421 relative approach between two families
 
 Exit codes: 0 done; 1 some samples failed or the run was interrupted (re-run resumes);
-2 bad input (one line naming field, value and what is allowed); 130 interrupted by Ctrl-C.
+2 bad input (one line naming field, value and what is allowed); 130 interrupted by Ctrl-C
+(with --via-graph also 143 SIGTERM, 129 SIGHUP; the nodes are stopped, the bag closed).
 """
 from __future__ import annotations
 
@@ -30,6 +34,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="also run, per sample, the traction cut alone and the brake alone")
     r.add_argument("--retry-errors", action="store_true", help="re-run samples whose recorded status is error")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g = r.add_argument_group("through the ROS 2 node graph")
+    g.add_argument("--via-graph", action="store_true",
+                   help="run the samples one after another through one node graph (ltd_node, assess_node recording "
+                        "a bag, mb_node / twin_node when present) instead of a pool")
+    g.add_argument("--rate", type=float, default=None, help="stream rate of ltd_node, Hz (default 20)")
+    g.add_argument("--run-timeout", type=float, default=None, help="bound of one sample's run, s (default 900)")
+    g.add_argument("--node-logs", action="store_true", help="print every node's log lines on stderr")
     rep = sub.add_parser("report", help="write the HTML report of a campaign directory")
     rep.add_argument("dir", help="campaign directory")
     c = sub.add_parser("compare", help="IRS 40421 relative approach: new family vs accepted family")
@@ -56,12 +67,24 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rail_campaign.runner import run_campaign
     from rail_campaign.spec import load_spec
+    from rail_core.errors import InputError
 
     overrides = {"samples": args.samples, "seed": args.seed, "regime": args.regime, "stages": args.stages,
                  "lcf_sources": True if args.lcf_sources else None}
+    if args.via_graph:
+        for flag, v in (("--workers", args.workers), ("--scheduler", args.scheduler)):
+            if v is not None:
+                raise InputError(flag, v, "not given with --via-graph (one graph runs the samples one after another)")
+    else:
+        for flag, v in (("--rate", args.rate), ("--run-timeout", args.run_timeout)):
+            if v is not None:
+                raise InputError(flag, v, "only with --via-graph")
     spec = load_spec(args.spec, overrides)
+    if args.via_graph:
+        return _run_graph(args, spec)
+    from rail_campaign.runner import run_campaign
+
     res = run_campaign(spec, args.out, workers=args.workers, scheduler=args.scheduler,
                        progress=not args.no_progress, retry_errors=args.retry_errors)
     summary = {"out": str(res.out), "total": res.total, "skipped_finished": res.skipped, "done": res.done,
@@ -74,3 +97,35 @@ def _run(args: argparse.Namespace) -> int:
         print("rail-safety campaign: interrupted; run the same command again to resume", file=sys.stderr)
         return 130
     return 1 if res.errors else 0
+
+
+def _run_graph(args: argparse.Namespace, spec) -> int:
+    from rail_ros.campaign_graph import DEFAULT_RATE_HZ, DEFAULT_RUN_TIMEOUT_S, run_campaign_graph
+
+    def on_line(line: str) -> None:
+        if args.node_logs or line.startswith("[campaign_node]") or "] [ERROR] [" in line:
+            print(line, file=sys.stderr, flush=True)
+
+    res = run_campaign_graph(spec, args.out, output_rate_hz=DEFAULT_RATE_HZ if args.rate is None else args.rate,
+                             run_timeout_s=DEFAULT_RUN_TIMEOUT_S if args.run_timeout is None else args.run_timeout,
+                             retry_errors=args.retry_errors, progress=not args.no_progress, on_line=on_line)
+    summary = {"out": str(res.out), "total": res.total, "skipped_finished": res.skipped, "done": res.done,
+               "errors": res.errors, "wall_s": round(res.wall_s, 3),
+               "samples_per_hour": round(res.samples_per_hour, 1) if res.done else None,
+               "interrupted": res.interrupted, "via_graph": True, "status": res.status, "detail": res.detail,
+               "stages_in_graph": list(res.stages_in_graph), "skipped_stages": res.skipped_stages,
+               "bag": None if res.bag is None else str(res.bag), "bag_counts": res.bag_counts,
+               "exit_codes": res.exit_codes}
+    print(f"campaign {spec.name} (graph: {', '.join(res.stages_in_graph)}): {res.done} run, {res.skipped} already "
+          f"finished, {res.errors} failed, {res.total} in the family; {res.wall_s:.1f} s")
+    if res.bag is not None:
+        print(f"bag {res.bag}: " + ", ".join(f"{t} {n}" for t, n in sorted((res.bag_counts or {}).items())))
+    for stage, why in res.skipped_stages.items():
+        print(f"{stage}: {why}")
+    if res.status not in ("done", "nothing_to_do", "interrupted"):
+        print(f"rail-safety campaign: graph {res.status}: {res.detail}", file=sys.stderr)
+    print(json.dumps(summary))
+    if res.interrupted:                 # 128 + the signal: 130 Ctrl-C, 143 SIGTERM, 129 SIGHUP
+        print("rail-safety campaign: interrupted; run the same command again to resume", file=sys.stderr)
+        return {"SIGTERM": 143, "SIGHUP": 129}.get(res.detail, 130)
+    return 1 if res.errors or res.status not in ("done", "nothing_to_do") else 0

@@ -3,7 +3,12 @@
 :class:`GraphAssessor` follows one run (its id is the header ``frame_id`` of
 every stamped message, docs/ros.md "Runs"): the run it is given, else the
 first it sees, and after that run's verdict the next one. Messages of other
-runs are ignored and reported once (WARN ``input run``).
+runs are ignored and reported once (WARN ``input run``). With ``follow="each"``
+(a campaign through one graph, docs/campaign.md "Through the ROS node graph")
+every ``/scenario`` message starts a new run: what still waits of the previous
+run is judged at once (missing samples reported), the per-run state is reset,
+the next stamped message names the run, and messages of runs already ended are
+ignored, so consecutive runs never mix.
 
 Verdicts wait for their data: a summary announces how many samples its stage
 streamed (``count:TOPIC``); the verdict is given when the assessor holds that
@@ -39,6 +44,7 @@ from .topics import EN_RATIO_NAMES, WHEELS, WHEELSETS, coupling_names, vehicle_n
 
 JOINT_PREFIX = {"/ltd/couplings": "c", "/ltd/vehicles": "v"}
 MAX_REPORTED_RUNS = 5          # foreign runs reported by a WARN each; further ones are only counted
+FOLLOW_MODES = ("next", "each")   # next: run_id, else the first seen, then the next; each: every /scenario starts one
 
 
 @dataclasses.dataclass
@@ -76,9 +82,15 @@ class GraphAssessor:
     pending: dict[str, _Pending] = dataclasses.field(default_factory=dict)      # topic -> summary waiting
     assessed: dict[str, RunSummary] = dataclasses.field(default_factory=dict)   # topic -> summary judged
     ignored: dict[str, int] = dataclasses.field(default_factory=dict)           # foreign run id -> messages
+    follow: str = "next"
+    ended: set[str] = dataclasses.field(default_factory=set)                  # runs closed by a new /scenario
     _names: dict[tuple[str, int], list[str]] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        if self.follow not in FOLLOW_MODES:
+            raise InputError("follow", self.follow, f"one of {FOLLOW_MODES}")
+        if self.follow == "each" and self.run_id is not None:
+            raise InputError("run_id", self.run_id, "empty with follow = 'each' (each /scenario starts a run)")
         self.pinned = self.run_id is not None
 
     # ------------------------------------------------------------------ runs
@@ -90,6 +102,9 @@ class GraphAssessor:
         """Whether a message of ``run_id`` belongs to the followed run; reports a foreign run once."""
         if run_id is None or run_id == self.run_id:
             return True, []
+        if run_id in self.ended:                 # a late message of a run already closed: never reopen it
+            self.ignored[run_id] = self.ignored.get(run_id, 0) + 1
+            return False, []
         if self.run_id is None:                  # samples counted before the first run id belong to it
             self.runs[run_id] = self.runs.pop("", RunState())
             self.run_id = run_id
@@ -117,8 +132,19 @@ class GraphAssessor:
             return [self._error("/scenario", exc)]
         except Exception as exc:          # YAML that is not a mapping etc.
             return [self._error("/scenario", InputError("/scenario.data", text[:80], f"scenario YAML ({exc})"))]
+        out = self._next_run() if self.follow == "each" else []
         self.scenario = sc
-        return self._try_all()
+        return out + self._try_all()
+
+    def _next_run(self) -> list[Status]:
+        """follow = 'each': close the current run (judge what waits now) and expect a new one."""
+        out = self._try_all(lambda p: True) if self.pending else []
+        self.pending = {}                 # summaries of no valid scenario: dropped with their run
+        if self.run_id is not None:
+            self.ended.add(self.run_id)
+        self.run_id = None
+        self.runs, self.verdicts, self.assessed = {}, {}, {}
+        return out
 
     def on_clock(self, msg: Any = None) -> list[Status]:
         """A /clock sample (no header: it counts for the followed run)."""

@@ -89,24 +89,23 @@ def test_creepages_against_contact(kp_runs):
     assert max(errs) < 0.025, sorted(errs)[-5:]
 
 
-TRANSITION = ("y = 5 mm (tread-to-root transition): our rigid gap has a second, tread minimum 9-13 um into the "
-              "rail that CONTACT does not report; summed FN within 0.7 %, combined reference 1.1 mm / 1.02 deg "
-              "off (docs/contact.md, residual gaps)")
 KP_TARGETS = [
-    "oracle_v2_flange_left_yaw", "oracle_v3_load_friction_tread", "oracle_v4_load_friction_flange",
-    "oracle_v7_velocity",
-    pytest.param("oracle_v1_flange_right_yaw", marks=pytest.mark.xfail(strict=True, reason=TRANSITION)),
-    pytest.param("oracle_v6_exact_twin", marks=pytest.mark.xfail(strict=True, reason=TRANSITION)),
+    "oracle_v1_flange_right_yaw", "oracle_v2_flange_left_yaw", "oracle_v3_load_friction_tread",
+    "oracle_v4_load_friction_flange", "oracle_v6_exact_twin", "oracle_v6_fastsim_mode", "oracle_v7_velocity",
     pytest.param("oracle_v5_two_patch", marks=pytest.mark.xfail(strict=True, reason=(
-        "two-patch load split: 0.1 mrad of roll moves 126 um of flank gap; per-patch FN up to 33 %, "
-        "12 % of the wheel load; combined root+flank patch 6.5 deg off (docs/contact.md)"))),
+        "two-patch load split: the flank patches of 5-8 % of the wheel load (cases 2 and 9, rigid flank "
+        "approach 3-4 um) carry 30-33 % less than CONTACT's (CONTACT's approach exceeds our rigid one by "
+        "1.4 um at the root and 2.1 um at the flank at its own wheelset height); case 1, which CONTACT "
+        "solves as one patch over root and flank at 67 deg, 6.4 deg and 21 % in Y off (docs/contact.md)"))),
 ]
 
 
 @pytest.mark.parametrize("name", KP_TARGETS)
 def test_kp_targets(kp_runs, name):
     """Issue 8 targets per file on the KP path: position 1 mm, angle 1 deg, FN 5 %, mean FS
-    15 %, flange Y 10 %."""
+    15 %, flange Y 10 %. oracle_v1/v6 met them once the tread and root patches at y = 5 mm
+    interact elastically (interaction.py; before 1.10 mm / 1.02 deg: the tread carried 22 % of
+    the load, CONTACT's combined patch about 13 %)."""
     s = kp_runs[name]["summary"]
     assert s["max_dy_mm"] < 1.0 and s["max_dangle_deg"] < 1.0
     assert s["max_rel_err_fn"] < 0.05 and s["mean_rel_err_fs"] < 0.15
@@ -208,6 +207,11 @@ def test_tables_path_two_patches(v5_tables):
             # single-patch cases: the flank or root load is FZ's; two-patch splits: see docs
             if r["share_ref"] > 0.95:
                 assert r["fn"] == pytest.approx(r["fn_ref"], rel=0.05)
+    # the tabulated flank minimum near its fold (present at only some cell corners) is carried to
+    # the pose with its gap gradient: before, FN 362 % off (29 % of the wheel load), flange Y 73 %
+    s = res["summary"]
+    assert s["max_rel_err_fn_wheel"] < 0.15 and s["max_rel_err_fy_flange"] < 0.25
+    assert s["mean_rel_err_fs"] < 0.10
 
 
 def test_cli_path_tables_json(mbench_dir, capsys):
@@ -222,17 +226,20 @@ def test_cli_path_tables_json(mbench_dir, capsys):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [
-    "oracle_v3_load_friction_tread", "oracle_v4_load_friction_flange", "oracle_v7_velocity",
+    "oracle_v3_load_friction_tread", "oracle_v4_load_friction_flange", "oracle_v6_exact_twin",
+    "oracle_v6_fastsim_mode", "oracle_v7_velocity",
     pytest.param("oracle_v1_flange_right_yaw", marks=pytest.mark.xfail(strict=True, reason=(
-        "FASTSIM on the slender Hertz ellipse at the 70 deg flank under 2/m spin: mean FS 18 % (tangential "
-        "model alone 36 % off in FS on case 10); and the y = 5 mm transition"))),
+        "FASTSIM on the slender Hertz ellipse (a/b 20-25) at the 47-70 deg flank under 1-2/m spin: FS 300-900 "
+        "N more negative than CONTACT (mean FS 18 %, case 30: FS -1222 against -282 N), which the prescribed "
+        "FZ turns into FN 5-6.6 % low; the y = 5 mm transition now passes (0.94 mm, 0.88 deg)"))),
     pytest.param("oracle_v2_flange_left_yaw", marks=pytest.mark.xfail(strict=True, reason=(
-        "FN 6.6 % at the flank (Hertz ellipse a/b beyond Kalker's table; KP path 4.3 %)")))])
+        "FN 6.6 % at the flank (the same FASTSIM FS error at the flank through the prescribed FZ; KP path 4.3 %)")))])
 def test_tables_path_targets_slow(mbench_dir, name):
     """Issue 8 targets on the tables path (each file builds its own table: ~10-60 s)."""
     s = run_check(*_files(mbench_dir, name), path="tables")["summary"]
     assert s["max_dy_mm"] < 1.0 and s["max_dangle_deg"] < 1.0
     assert s["max_rel_err_fn"] < 0.05 and s["mean_rel_err_fs"] < 0.15
+    assert s["max_rel_err_fy_flange"] is None or s["max_rel_err_fy_flange"] < 0.10
 
 
 # ------------------------------------------------------------------ geometry and kernel API

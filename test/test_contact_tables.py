@@ -241,3 +241,55 @@ def test_cache_key_covers_sources_format_and_rail_depth(wc, monkeypatch):
 def test_build_tables_bad_grid(wc, grid):
     with pytest.raises(InputError, match="table grid"):
         build_tables(wc.model, grid=grid, use_cache=False)
+
+
+def test_gap_gradient_carries_minima_near_folds(wc):
+    """Flange root and flank at 10-24 mrad yaw (the two-patch region of oracle_v5): every tabulated
+    minimum within 5 um of the direct geometry, also where the flank minimum exists at only some of
+    the 8 cell corners. Each corner's gap is carried to the pose with its envelope-theorem gradient
+    (tables._gap_at); before, the linear blend over the corners that have the minimum was off by
+    tan(70 deg) x du: 205 um max on these poses (3.1 um now, measured)."""
+    from rail_mb.contact.tables import table_lookup_w
+    rng = np.random.default_rng(11)
+    T = wc.tables
+    pm = wc.model.pairs["right"]
+    out = np.zeros((geo.N_PATCHES, geo.N_FIELDS))
+    wz = np.zeros(geo.N_PATCHES)
+    err, partial = [], 0
+    for _ in range(200):
+        u, phi, psi = rng.uniform(-0.006, -0.002), rng.uniform(-0.004, 0.004), rng.uniform(0.010, 0.024)
+        table_lookup_w(T.right, T.u0, T.du, T.phi0, T.dphi, T.psi0, T.dpsi, u, phi, psi, out, wz, 2e-3)
+        for z in geo.pair_geometry(pm, u, phi, psi):
+            if z[0] >= 1.0:
+                continue
+            k = int(np.argmin(np.abs(out[:, geo.G_S] - z[geo.G_S])))
+            assert abs(out[k, geo.G_S] - z[geo.G_S]) < 1e-3 and out[k, 0] < 1.0
+            err.append(abs(out[k, 0] - z[0]))
+            partial += wz[k] < 0.999
+    assert partial >= 10                     # the fold cases are in the sample
+    assert max(err) < 5e-6, max(err)
+
+
+def test_gap_gradient_matches_finite_differences(wc):
+    """dg/du, dg/dphi, dg/d(yaw^2) of _gap_at (envelope theorem) against central differences of the
+    direct geometry at a tread, a root and a flank minimum."""
+    from rail_mb.contact.tables import _gap_at
+    pm = wc.model.pairs["right"]
+    for u, phi, psi in ((-0.0100, 0.002, 0.005), (-0.0042, -2e-4, 0.016), (-0.0042, -2e-4, 0.022)):
+        ref = geo.pair_geometry(pm, u, phi, psi)
+        for z in ref:
+            if z[0] >= 1.0:
+                continue
+            row = z[:10].copy()
+            row[geo.G_X] /= psi                       # the table stores x/yaw
+            q = psi * psi
+            for dp in ((1e-6, 0.0, 0.0), (0.0, 1e-5, 0.0), (0.0, 0.0, 2e-6 * psi)):
+                pp = geo.pair_geometry(pm, u + dp[0], phi + dp[1], np.sqrt(q + dp[2]))
+                pm_ = geo.pair_geometry(pm, u - dp[0], phi - dp[1], np.sqrt(q - dp[2]))
+                kp = int(np.argmin(np.abs(pp[:, geo.G_S] - z[geo.G_S])))
+                km = int(np.argmin(np.abs(pm_[:, geo.G_S] - z[geo.G_S])))
+                fd = pp[kp, 0] - pm_[km, 0]
+                cs = (np.cos(psi), np.sin(psi))
+                lin = _gap_at(row, u, phi, q, u + dp[0], phi + dp[1], q + dp[2], *cs) - \
+                    _gap_at(row, u, phi, q, u - dp[0], phi - dp[1], q - dp[2], *cs)
+                assert lin == pytest.approx(fd, rel=2e-3, abs=1e-12), (u, phi, psi, z[geo.G_S], dp)

@@ -29,6 +29,7 @@ from . import geometry as geo
 from .creepage import creepages_kernel, rolling_frame
 from .fastsim import BOUND_ELLIPTIC, BOUND_PARABOLIC, fastsim_strips, flexibilities
 from .hertz import hertz_kernel, hertz_shape_table
+from .interaction import coupling_kernel
 from .kalker import kalker_coefficients_kernel, kalker_table
 from .wheelset import ContactModel
 
@@ -47,6 +48,7 @@ def default_grid() -> dict:
 FORMAT_VERSION = 4   # table layout: yaw^2 axis, x/yaw in G_X, candidates = separate gap minima, point fields only (bump on any change)
 N_TABLE_FIELDS = geo.G_Z + 1   # the point fields G_GAP..G_Z; the basin fields are not needed by the kernel
 _PSI_TINY = 1e-6     # yaw [rad] at which the lead x/yaw is sampled for the yaw = 0 node
+INTERACTION_ITERATIONS = 4   # fixed-point steps of the patch interaction in the kernel (as wheelset.py)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -171,6 +173,32 @@ def build_tables(model: ContactModel, grid: dict | None = None, use_cache: bool 
 
 
 @njit(cache=True)
+def _gap_at(row: np.ndarray, uc: float, phic: float, qc: float, u: float, phi: float, q: float,
+            cps: float, sps: float) -> float:
+    """Gap [m] of a tabulated minimum at corner pose (uc, phic, qc = yaw^2) carried to (u, phi, q)
+    with its first-order Taylor term (docs/contact.md, "Tables").
+
+    The gradient follows from the envelope theorem (Danskin): at a minimum of g over the wheel
+    point (S, theta), dg/dp = dg/dp at fixed (S, theta). With g = z_r(Q) - Z, Q = u + x sin(psi) +
+    q1 cos(psi), Z = S sin(phi) + z cos(phi) (geometry.py) and the stored point fields
+    (z_r' = -tan(delta), lead x, Q, Z):
+
+        dg/du = z_r',   dg/dphi = -z_r' cos(psi) Z - q1,   dg/d(psi^2) = z_r' (x/psi) / 2,
+        q1 = (Q - u) cos(psi) - x sin(psi).
+
+    On the 70 deg flank dg/du = 2.75: a linear blend over only the corners where a minimum exists
+    (near a fold) was off by tan(delta) du ~ 0.1-0.3 mm of gap; the blend of the corner values
+    carried to the query pose is exact for a gap linear in the pose and second order otherwise.
+    ``cps``, ``sps`` = cos, sin of the corner's yaw sqrt(qc).
+    """
+    zr1 = -math.tan(row[geo.G_DELTA])
+    xo = row[geo.G_X] * math.sqrt(qc)         # the table holds x/yaw
+    q1 = (row[geo.G_Q] - uc) * cps - xo * sps
+    return (row[geo.G_GAP] + zr1 * (u - uc) + (-zr1 * cps * row[geo.G_Z] - q1) * (phi - phic)
+            + 0.5 * zr1 * row[geo.G_X] * (q - qc))
+
+
+@njit(cache=True)
 def table_lookup_w(T: np.ndarray, u0: float, du: float, phi0: float, dphi: float, q0: float,
                    dq: float, u: float, phi: float, psi: float, out: np.ndarray, wz: np.ndarray,
                    ds_max: float = 2e-3) -> int:
@@ -214,6 +242,12 @@ def table_lookup_w(T: np.ndarray, u0: float, du: float, phi0: float, dphi: float
         for f in range(out.shape[1]):
             out[z, f] = 0.0
         wz[z] = 0.0
+    cpsc = np.empty(2)                             # cos, sin of the two corner yaws
+    spsc = np.empty(2)
+    for e in range(2):
+        pc = math.sqrt(q0 + (k + e) * dq)
+        cpsc[e] = math.cos(pc)
+        spsc[e] = math.sin(pc)
     for c in range(8):
         a = c & 1
         b = (c >> 1) & 1
@@ -238,8 +272,10 @@ def table_lookup_w(T: np.ndarray, u0: float, du: float, phi0: float, dphi: float
             if w <= 0.0:
                 continue
             wz[m] += w
-            for f in range(nf):
+            for f in range(1, nf):
                 out[m, f] += w * T[i + a, j + b, k + e, r, f]
+            out[m, 0] += w * _gap_at(T[i + a, j + b, k + e, r], u0 + (i + a) * du, phi0 + (j + b) * dphi,
+                                     q0 + (k + e) * dq, u, phi, q, cpsc[e], spsc[e])
     for m in range(maxcl):
         if m >= ncl or wz[m] <= 1e-12:
             for f in range(nf):
@@ -295,12 +331,15 @@ def wheelset_forces_kernel(state: np.ndarray, Tr: np.ndarray, Tl: np.ndarray, gr
 
     ``state`` = [y, z, roll, yaw, vx, vy, vz, vroll, vyaw, vpitch] (SI, x forward,
     y right, z down); ``par`` = [R0, l_wheel, y_rail_right, y_rail_left, G, nu,
-    Estar, mu, b_min, v_min, ds_max]. ``patches[side, k]`` (side 0 right, 1 left; k one of
+    Estar, mu, b_min, v_min, ds_max, d_comb, d_sep]. ``patches[side, k]`` (side 0 right, 1 left; k one of
     MAX_PATCHES separate gap minima, ordered by S from the field side) receives the PF_*
     fields: FN, FX, FS (on the rail, patch frame), delta_tr, track-frame contact point y, z, x,
     creepages xi, eta, phi, Hertz a, b, penetration, MZ, the force on the rail in track axes
     FY, FZ, wheel S and the fade weight; ``total`` the force [N] and moment [N m] on the
-    wheelset about its centre (6 values, track axes). Creepages come from the rigid-body
+    wheelset about its centre (6 values, track axes). Patches of one wheel closer than d_sep interact
+    elastically (interaction.py: each patch's approach lowered by the others' Boussinesq far field;
+    Hertz at fixed curvatures rescaled, N ~ delta^1.5, a, b ~ delta^0.5); the gap of each table corner is
+    carried to the pose with its gradient (:func:`_gap_at`). Creepages come from the rigid-body
     velocity of the wheel at the contact point (creepage.py). Returns the number of wheels whose
     pose lies outside the table grid (their look-up is clamped, i.e. wrong; the facade raises).
     Callable from other nopython kernels.
@@ -320,6 +359,14 @@ def wheelset_forces_kernel(state: np.ndarray, Tr: np.ndarray, Tl: np.ndarray, gr
     wz = np.zeros(patches.shape[1])
     rho = np.zeros(3)
     n = np.zeros(3)
+    mp = patches.shape[1]
+    kk = np.zeros(mp, dtype=np.int64)
+    # per loaded patch: d, delta, A, B, N, a, b, rigid a, rigid b, reduction, uncoupled N, a, b
+    scr = np.zeros((13, mp))
+    pd, pdl, pA, pB, pN, pa, pb = scr[0], scr[1], scr[2], scr[3], scr[4], scr[5], scr[6]
+    ar, br, red, N0, a0, b0 = scr[7], scr[8], scr[9], scr[10], scr[11], scr[12]
+    cm = np.zeros((mp, mp))
+    pp = np.zeros((mp, 3))
     nout = 0
     for f in range(6):
         total[f] = 0.0
@@ -334,6 +381,8 @@ def wheelset_forces_kernel(state: np.ndarray, Tr: np.ndarray, Tl: np.ndarray, gr
         h = O2
         nout += table_lookup_w(T, grid[0], grid[1], grid[2], grid[3], grid[4], grid[5], u, s * roll,
                                s * yaw, zones, wz, par[10])
+        # normal problems (Hertz on each tabulated minimum), then their elastic interaction
+        m = 0
         for k in range(patches.shape[1]):
             for f in range(patches.shape[2]):
                 patches[side, k, f] = 0.0
@@ -348,9 +397,49 @@ def wheelset_forces_kernel(state: np.ndarray, Tr: np.ndarray, Tl: np.ndarray, gr
             N, a, b, p0 = hertz_kernel(A, B, d * math.cos(dl), par[6], ht, hk, ha, hkap)
             if N <= 0.0:
                 continue
-            px = O0 + zones[k, geo.G_X]
-            py = s * (yr + zones[k, geo.G_Q])
-            pz = h + zones[k, geo.G_Z]
+            kk[m] = k
+            pd[m] = d
+            pdl[m] = dl
+            pA[m] = A
+            pB[m] = B
+            pN[m] = N * wz[k]
+            pa[m] = a
+            pb[m] = b
+            N0[m] = N
+            a0[m] = a
+            b0[m] = b
+            pp[m, 0] = O0 + zones[k, geo.G_X]
+            pp[m, 1] = s * (yr + zones[k, geo.G_Q])
+            pp[m, 2] = h + zones[k, geo.G_Z]
+            dn = d * math.cos(dl)
+            ar[m] = math.sqrt(dn / A)
+            br[m] = math.sqrt(dn / B)
+            m += 1
+        npair = coupling_kernel(pp, pdl, ar, br, m, par[6], par[11], par[12], cm) if m > 1 else 0
+        for _it in range(INTERACTION_ITERATIONS if npair > 0 else 0):   # else: independent patches
+            for q in range(m):
+                red[q] = 0.0
+                for j in range(m):
+                    red[q] += cm[q, j] * pN[j]
+            for q in range(m):
+                # Hertz at fixed curvatures: N ~ delta^1.5, a, b ~ delta^0.5 (exact; no new solve)
+                dn = pd[q] * math.cos(pdl[q])
+                rr = max(dn - red[q], 0.0) / dn
+                pN[q] = N0[q] * rr * math.sqrt(rr) * wz[kk[q]]
+                pa[q] = a0[q] * math.sqrt(rr)
+                pb[q] = b0[q] * math.sqrt(rr)
+        for q in range(m):
+            k = kk[q]
+            dl = pdl[q]
+            d = pd[q]
+            a = pa[q]
+            b = pb[q]
+            N = pN[q] / wz[k]
+            if N <= 0.0:
+                continue
+            px = pp[q, 0]
+            py = pp[q, 1]
+            pz = pp[q, 2]
             rho[0] = px - C[0]
             rho[1] = py - C[1]
             rho[2] = pz - C[2]
@@ -425,7 +514,8 @@ class WheelsetContact:
         tables = tables if tables is not None else build_tables(model)
         grid = np.array([tables.u0, tables.du, tables.phi0, tables.dphi, tables.psi0, tables.dpsi])
         par = np.array([model.R0, model.l_wheel, model.y_rail["right"], model.y_rail["left"], model.G,
-                        model.nu, model.Estar, model.mu, model.b_min, model.v_min, model.cluster_ds])
+                        model.nu, model.Estar, model.mu, model.b_min, model.v_min, model.cluster_ds,
+                        model.inter_d_comb, model.inter_d_sep])
         args = (tables.right, tables.left, grid, par, *kalker_table(), *hertz_shape_table())
         return cls(model, tables, nx or model.fastsim_nx, ny or model.fastsim_ny, bound, args)
 

@@ -33,10 +33,27 @@ from .creepage import creepages_kernel, rolling_frame, rotation
 from .fastsim import BOUND_ELLIPTIC, BOUND_PARABOLIC, fastsim_kp, fastsim_strips, flexibilities
 from .hertz import contact_modulus, hertz_kernel, hertz_shape_table
 from .kalker import kalker_coefficients_kernel, kalker_table
+from .interaction import approach_reduction_kernel
 from .kp import N_PATCH, P_AE, P_BE, P_DELTA, P_FW, P_N, P_P0, P_QC, P_SC, P_SW, P_XC, P_ZC, kp_patch_kernel
 from .polach import polach_kernel
 
 SIDES = {"right": 1, "left": -1}
+INTERACTION_ITERATIONS = 4   # fixed-point steps of the patch interaction (within 0.02 N of 12 steps on oracle_v1 cases 1-4)
+
+
+def patch_interaction(model: "ContactModel", sols: list[dict]) -> np.ndarray:
+    """Vertical penetration reduction [m] of each patch by the other patches' loads
+    (interaction.py: normal approach reduction / cos(delta))."""
+    m = len(sols)
+    p = np.array([r["p"] for r in sols])
+    dl = np.array([r["dl"] for r in sols])
+    out = np.zeros(m)
+    dn = np.array([max(r["d_rigid"], 0.0) for r in sols]) * np.cos(dl)    # rigid normal approach
+    ar = np.sqrt(dn / np.array([r["A"] for r in sols]))
+    br = np.sqrt(dn / np.array([r["B"] for r in sols]))
+    approach_reduction_kernel(np.array([r["N"] for r in sols]), p, dl, ar, br, m, model.Estar,
+                              model.inter_d_comb, model.inter_d_sep, out)
+    return out / np.cos(dl)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -87,6 +104,8 @@ class ContactModel:
     kp_eps: float = 0.55  # Kik-Piotrowski virtual-penetration factor (contact.yaml kp_epsilon)
     v_min: float = 0.01   # creepage normalisation floor [m/s] (contact.yaml creepage_v_min)
     cluster_ds: float = 2e-3  # table patch matching distance in S [m] (contact.yaml table_cluster_ds)
+    inter_d_comb: float = 4e-3  # patch interaction full below this patch distance [m] (contact.yaml)
+    inter_d_sep: float = 8e-3   # patch interaction none above this patch distance [m] (contact.yaml)
 
 
 def build_contact_model(wheel: Profile | None = None, rail: Profile | None = None, *,
@@ -123,7 +142,8 @@ def build_contact_model(wheel: Profile | None = None, rail: Profile | None = Non
     return ContactModel(pairs, y_rail, 0.5 * b2b - fb, R0, G, nu, contact_modulus(G, nu), mu,
                         float(cp["min_lateral_curvature"]), int(cp["fastsim_nx"]), int(cp["fastsim_ny"]),
                         float(cp["polach_ka"]), float(cp["polach_ks"]), key, float(cp["kp_epsilon"]),
-                        float(cp["creepage_v_min"]), float(cp["table_cluster_ds"]))
+                        float(cp["creepage_v_min"]), float(cp["table_cluster_ds"]),
+                        float(cp["patch_interaction_d_comb"]), float(cp["patch_interaction_d_sep"]))
 
 
 def wheel_pose(model: ContactModel, state: WheelsetState, side: str) -> dict[str, Any]:
@@ -233,7 +253,10 @@ def wheel_contacts(model: ContactModel, state: WheelsetState, side: str, tangent
     """Contact patches of one wheel (``side`` 'left'/'right') at ``state``.
 
     One patch per separate gap minimum (Hertz) or per connected interpenetration region (KP),
-    see :func:`patch_groups`. Each patch: zone (candidate row), label ('tread'/'flange' by
+    see :func:`patch_groups`. Patches closer than the model's ``inter_d_sep`` interact elastically:
+    each normal problem is solved with its approach lowered by the other patches' Boussinesq far
+    field (interaction.py, :data:`INTERACTION_ITERATIONS` fixed-point steps); ``interaction`` [m] in
+    each patch is that vertical reduction, ``penetration`` stays the rigid one. Each patch: zone (candidate row), label ('tread'/'flange' by
     the contact angle, output only), basin s_lo, s_hi [m], gap [m], penetration [m], track
     position ``p`` [m], normal ``n`` (rail -> wheel), ``delta_tr`` [rad] (track-
     frame contact angle, CONTACT's DELTCP), wheel S [m], rolling radius [m],
@@ -274,33 +297,49 @@ def wheel_contacts(model: ContactModel, state: WheelsetState, side: str, tangent
     R = pose["R"]
     omega = np.array([state.vroll, 0.0, state.vyaw]) + state.vpitch * (R @ np.array([0.0, 1.0, 0.0]))
     vc = np.array([state.vx, state.vy, state.vz])
-    out = []
-    for k, s_lo, s_hi in patch_groups(zones, pose["h"], normal):
+    groups = patch_groups(zones, pose["h"], normal)
+
+    def normal_problem(k: int, s_lo: float, s_hi: float, d_red: float) -> dict:
+        """Normal problem of one patch with its vertical penetration reduced by ``d_red`` [m]."""
         z = zones[k]
-        d = pose["h"] - z[geo.G_GAP]
-        dl = z[geo.G_DELTA]
-        q_ref, s_ref, z_ref, x_ref, radius = z[geo.G_Q], z[geo.G_S], z[geo.G_Z], z[geo.G_X], z[geo.G_R]
-        width = 0.0
-        strips = None
-        s_lever = 0.0
-        A = 0.5 * math.cos(z[geo.G_DW]) / z[geo.G_R]
-        B = max(0.5 * (z[geo.G_KW] + z[geo.G_KR]), model.b_min)
+        d = pose["h"] - z[geo.G_GAP] - d_red
+        r = {"d": d, "d_rigid": d + d_red, "dl": z[geo.G_DELTA], "q_ref": z[geo.G_Q], "s_ref": z[geo.G_S],
+             "z_ref": z[geo.G_Z],
+             "x_ref": z[geo.G_X], "radius": z[geo.G_R], "width": 0.0, "strips": None, "s_lever": 0.0,
+             "A": 0.5 * math.cos(z[geo.G_DW]) / z[geo.G_R],
+             "B": max(0.5 * (z[geo.G_KW] + z[geo.G_KR]), model.b_min)}
         if normal == "kp":
             kp, strips = _kp_patch(model, pose, side, z[geo.G_S], s_lo, s_hi, d, work)
-            N, a, b, p0 = kp[P_N], kp[P_AE], kp[P_BE], kp[P_P0]
-            if N > 0.0 and reference == "centroid":
-                s_ref, q_ref, dl, width, z_ref, x_ref = kp[P_SC], kp[P_QC], kp[P_DELTA], kp[P_SW], kp[P_ZC], kp[P_XC]
-                radius = model.R0 + kp[P_FW]
-                s_lever = float(np.sum(strips[:, 0] * strips[:, 3]) / np.sum(strips[:, 3]))
+            r.update(N=kp[P_N], a=kp[P_AE], b=kp[P_BE], p0=kp[P_P0], strips=strips)
+            if kp[P_N] > 0.0 and reference == "centroid":
+                r.update(s_ref=kp[P_SC], q_ref=kp[P_QC], dl=kp[P_DELTA], width=kp[P_SW], z_ref=kp[P_ZC],
+                         x_ref=kp[P_XC], radius=model.R0 + kp[P_FW],
+                         s_lever=float(np.sum(strips[:, 0] * strips[:, 3]) / np.sum(strips[:, 3])))
         else:
             if reference == "centroid" and d > 0.0:
-                s_ref, q_ref, dl, width, z_ref, x_ref, f_ref = geo.zone_centroid(
+                sr, qr, dlr, wr, zr, xr, f_ref = geo.zone_centroid(
                     z[geo.G_S], d, pose["u"], pose["phi"], pose["psi"], *pm.arrays()[:-1], work)
-                radius = model.R0 + f_ref
-            N, a, b, p0 = hertz_kernel(A, B, d * math.cos(dl), model.Estar, *tt)
+                r.update(s_ref=sr, q_ref=qr, dl=dlr, width=wr, z_ref=zr, x_ref=xr, radius=model.R0 + f_ref)
+            N, a, b, p0 = hertz_kernel(r["A"], r["B"], d * math.cos(r["dl"]), model.Estar, *tt)
+            r.update(N=N, a=a, b=b, p0=p0)
         # track-frame contact point: the wheel profile origin O (longitudinally offset by
         # -s l_wheel sin(yaw) under yaw) plus the lead x_ref of the point relative to O
-        p = np.array([pose["O"][0] + x_ref, s * (model.y_rail[side] + q_ref), pose["h"] + z_ref])
+        r["p"] = np.array([pose["O"][0] + r["x_ref"], s * (model.y_rail[side] + r["q_ref"]), pose["h"] + r["z_ref"]])
+        return r
+
+    sols = [normal_problem(k, lo, hi, 0.0) for k, lo, hi in groups]
+    for _ in range(INTERACTION_ITERATIONS if len(sols) > 1 else 0):
+        red = patch_interaction(model, sols)
+        if not red.any():
+            break                                  # patches farther apart than d_sep: independent
+        sols = [normal_problem(k, lo, hi, dr) for (k, lo, hi), dr in zip(groups, red)]
+    out = []
+    for (k, s_lo, s_hi), sol in zip(groups, sols):
+        z = zones[k]
+        d, dl, N, a, b, p0 = sol["d"], sol["dl"], sol["N"], sol["a"], sol["b"], sol["p0"]
+        s_ref, q_ref, width, radius, strips, s_lever = (sol["s_ref"], sol["q_ref"], sol["width"], sol["radius"],
+                                                        sol["strips"], sol["s_lever"])
+        A, B, p = sol["A"], sol["B"], sol["p"]
         n = np.array([0.0, -s * math.sin(dl), -math.cos(dl)])
         xi, eta, ph, vref = creepages_kernel(vc, omega, p - pose["C"], n, model.v_min)
         dxi = None
@@ -322,7 +361,9 @@ def wheel_contacts(model: ContactModel, state: WheelsetState, side: str, tangent
         es = np.array([0.0, -n[2], n[1]])
         f_rail = fx * np.array([1.0, 0.0, 0.0]) + fs * es - N * n
         out.append({"zone": k, "label": "flange" if abs(dl) > FLANGE_LABEL_ANGLE else "tread",
-                    "s_lo": float(s_lo), "s_hi": float(s_hi), "gap": float(z[geo.G_GAP]), "penetration": float(d), "p": p, "n": n,
+                    "s_lo": float(s_lo), "s_hi": float(s_hi), "gap": float(z[geo.G_GAP]),
+                    "penetration": float(pose["h"] - z[geo.G_GAP]),
+                    "interaction": float(pose["h"] - z[geo.G_GAP] - d), "p": p, "n": n,
                     "delta_tr": float(-s * dl), "delta": float(dl), "s_wheel": float(s_ref),
                     "q_rail": float(q_ref), "width": float(width), "radius": float(radius), "a": a, "b": b,
                     "p0": p0, "A": A, "B": B, "xi": xi, "eta": eta, "phi": ph, "v_ref": vref,

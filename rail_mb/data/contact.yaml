@@ -103,3 +103,13 @@ conicity_points:
   unit: "-"
   source: "assumption: phase points of the harmonic linearisation (midpoint rule, exact for the first harmonic of a smooth delta_r)"
   range: [16, 512]
+patch_interaction_d_comb:
+  value: 4.0
+  unit: mm
+  source: "assumption: bounding-box distance of two patches of one wheel (contact ellipses x +- a, s +- b) below which their elastic interaction (Boussinesq far field, docs/contact.md 'Patch interaction') is taken in full; CONTACT's D_COMB of the oracle inputs (4 mm) combines patches closer than this into one elastic problem"
+  range: [0.0, 8.0]
+patch_interaction_d_sep:
+  value: 8.0
+  unit: mm
+  source: "assumption: bounding-box distance above which two patches are independent elastic problems (as CONTACT does beyond D_SEP = 8 mm in the oracle inputs); linear fade between d_comb and d_sep keeps the forces continuous in the pose"
+  range: [2.0, 30.0]

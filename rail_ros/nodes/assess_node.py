@@ -27,7 +27,7 @@ from rail_core.errors import InputError, check_creatable_dir
 from rail_core.jsonio import dumps_strict
 
 from .. import msgs
-from ..assessor import GraphAssessor
+from ..assessor import FOLLOW_MODES, GraphAssessor
 from ..bag import DEFAULT_CHUNK_SIZE, BagWriter, message_definition
 from ..convert import Status
 from ..node_main import GraphNode, node_main
@@ -61,6 +61,9 @@ class AssessNode(GraphNode):
             ParamSpec("exclude_topics", "", "comma-separated topics not to record"),
             ParamSpec("verdict_file", "", "write the verdict JSON here after each verdict", verdict_dir),
             ParamSpec("run_id", "", "follow this run only (empty: the first seen, then the next after its verdict)"),
+            ParamSpec("follow", "next", "next: run_id, else the first run seen, then the next after its verdict; "
+                      "each: every /scenario starts a new run (a campaign through one graph)",
+                      one_of("follow", FOLLOW_MODES)),
             ParamSpec("count_wait_s", 10.0, "after a summary, wait this long for the samples it announces (s)",
                       at_least("count_wait_s", 0.0, "s")),
             ParamSpec("check_streams", True, "check every stream sample (names, lengths, finite) and track peaks"),
@@ -70,7 +73,7 @@ class AssessNode(GraphNode):
         ])
         p = self.params
         self.assessor = GraphAssessor(node_name=self.get_name(), run_id=p["run_id"] or None,
-                                      count_wait_s=float(p["count_wait_s"]))
+                                      count_wait_s=float(p["count_wait_s"]), follow=str(p["follow"]))
         self.published: list[Status] = []
         self.last_message_s = time.monotonic()
         self._pub_diag = self.create_publisher(DiagnosticArray, TOPICS["/diagnostics"].relative,
@@ -126,11 +129,12 @@ class AssessNode(GraphNode):
             if s.level >= Level.WARN and (": input " in s.name or ": run " in s.name):
                 (self.get_logger().error if s.level >= Level.ERROR else self.get_logger().warning)(s.message)
         self.published.extend(statuses)
-        groups: dict[int, list[Status]] = {}
-        for s in statuses:
-            groups.setdefault(self.assessor.last_stamp_ns if s.stamp_ns is None else s.stamp_ns, []).append(s)
-        for stamp, group in groups.items():
-            self._pub_diag.publish(msgs.diagnostic_array(group, stamp, self.assessor.run_id or ""))
+        groups: dict[tuple[int, str], list[Status]] = {}
+        for s in statuses:          # frame_id = the status's run (a run closed by the next /scenario keeps its id)
+            run = str(dict(s.values).get("run_id") or self.assessor.run_id or "")
+            groups.setdefault((self.assessor.last_stamp_ns if s.stamp_ns is None else s.stamp_ns, run), []).append(s)
+        for (stamp, run), group in groups.items():
+            self._pub_diag.publish(msgs.diagnostic_array(group, stamp, run))
         if any(": input " not in s.name for s in statuses):
             self._write_verdict(statuses)
 

@@ -16,12 +16,14 @@ keeps graphs apart.
 """
 from __future__ import annotations
 
+import json
 import threading
 import time
-from typing import Any, Iterator
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 import rclpy
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.duration import Duration
 from rosgraph_msgs.msg import Clock
@@ -31,6 +33,7 @@ from std_srvs.srv import Trigger
 
 from rail_core.errors import InputError
 from rail_core.scenario import Scenario
+from rail_ltd.model import default_params
 from rail_ltd.positioning import solve_initial_position
 from rail_ltd.result import LTDResult
 from rail_ltd.state import LTDState, step
@@ -55,12 +58,41 @@ def output_times(t: np.ndarray, rate_hz: float) -> np.ndarray:
     return t[0] + np.arange(n) / rate_hz
 
 
+def parse_overrides(text: str) -> dict[str, dict[str, Any]]:
+    """The ``params_yaml`` parameter as an overrides mapping (InputError naming it if it is not one)."""
+    if not text.strip():
+        return {}
+    try:
+        d = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise InputError("params_yaml", text[:80], f"YAML or JSON text ({str(exc).splitlines()[0]})") from None
+    if d is None:
+        return {}
+    if not isinstance(d, dict) or not all(isinstance(k, str) and isinstance(v, dict) for k, v in d.items()):
+        raise InputError("params_yaml", text[:80], "a mapping {brake|couplers|solver|vehicles: {name: value}}")
+    return {k: dict(v) for k, v in d.items()}
+
+
+def check_overrides_text(text: str) -> None:
+    """Parameter check of ``params_yaml``: parses, and every name and value is one the data files allow."""
+    defaults = default_params()
+    for k, v in parse_overrides(text).items():
+        if k not in defaults:
+            raise InputError(f"params_yaml.{k}", v, f"one of {sorted(defaults)}")
+        defaults[k].with_overrides(v, where=f"params_yaml.{k}")
+
+
 STREAMED = ("stroke", "stroke_rate", "coupling_force", "position", "speed", "brake_force")
 
 
-def prepare(scenario: Scenario) -> tuple[LTDSystem, LTDState, dict[str, Any]]:
-    """System, initial state and root-finder report of a run (the position solved first if left open)."""
-    system = LTDSystem.from_scenario(scenario)
+def prepare(scenario: Scenario, overrides: Mapping[str, Mapping[str, Any]] | None = None
+            ) -> tuple[LTDSystem, LTDState, dict[str, Any]]:
+    """System, initial state and root-finder report of a run (the position solved first if left open).
+
+    ``overrides`` are LTD data-file overrides in file units (``{"vehicles": {"loco_traction_cut_rate": 412.3}}``,
+    what ``rail-safety ltd --params`` takes; a campaign sample's sampled cut rate comes this way).
+    """
+    system = LTDSystem.from_scenario(scenario, overrides)
     rootfind: dict[str, Any] = {}
     if scenario.operation.initial_position_m is None:
         solved = solve_initial_position(system.train, system.track, system.operation)
@@ -118,12 +150,17 @@ class LTDNode(GraphNode):
             ParamSpec("scenario_file", "", "path of a scenario YAML file"),
             ParamSpec("scenario_yaml", "", "scenario YAML text (used if scenario_file is empty)"),
             ParamSpec("run_id", "", "id of the run (header frame_id of every message); empty: SCENARIO-random"),
+            ParamSpec("params_yaml", "", "LTD data-file overrides, YAML/JSON {brake|couplers|solver|vehicles: "
+                      "{name: value}} in file units (empty: none); read at each run", check_overrides_text),
             ParamSpec("autostart", False, "run as soon as the scenario is loaded"),
             ParamSpec("output_rate_hz", 20.0, "stream rate in simulation time (Hz)", positive("output_rate_hz", "Hz")),
             ParamSpec("realtime_factor", 0.0, "sim-time / wall-time pacing; 0 = as fast as possible",
                       at_least("realtime_factor", 0.0)),
             ParamSpec("wait_for_subscribers", 0, "wait for this many subscribers per stream",
                       at_least("wait_for_subscribers", 0)),
+            ParamSpec("wait_for_stream_subscribers", 0, "also wait for this many subscribers on /ltd/couplings, "
+                      "/ltd/vehicles and /ltd/summary (the stage nodes' inputs; /clock only the recorder takes)",
+                      at_least("wait_for_stream_subscribers", 0)),
             ParamSpec("wait_timeout_s", 10.0, "bound of that wait (s)", at_least("wait_timeout_s", 0.0, "s")),
             ParamSpec("qos_depth", TOPICS["/ltd/couplings"].depth, "history depth of the streams",
                       at_least("qos_depth", 1)),
@@ -143,6 +180,7 @@ class LTDNode(GraphNode):
         self.last_result: LTDResult | None = None
         self.last_summary: RunSummary | None = None
         self.scenario: Scenario | None = None
+        self.overrides: dict[str, dict[str, Any]] = {}
         self.run_id = ""
         once = self.params["exit_after_run"]
         try:
@@ -200,23 +238,28 @@ class LTDNode(GraphNode):
     def _start(self) -> None:
         assert self.scenario is not None
         self.run_id = str(self.get_parameter("run_id").value) or new_run_id(self.scenario.id)
+        self.overrides = parse_overrides(str(self.get_parameter("params_yaml").value))
         self.done.clear()
         self._worker = threading.Thread(target=self._run, name="ltd_run", daemon=True)
         self._worker.start()
 
     # -- run
     def _wait_for_subscribers(self) -> None:
-        n = int(self.params["wait_for_subscribers"])
-        if n <= 0:
+        """Before streaming: ``wait_for_subscribers`` on every publisher, ``wait_for_stream_subscribers`` on the
+        couplings, vehicles and summary (bounded by ``wait_timeout_s``; a warning if not reached)."""
+        n, n_stage = int(self.params["wait_for_subscribers"]), int(self.params["wait_for_stream_subscribers"])
+        if n <= 0 and n_stage <= 0:
             return
-        pubs = (*self._pubs.values(), self._pub_summary)
+        want = [(p, n) for p in (*self._pubs.values(), self._pub_summary)]
+        want += [(p, n_stage) for p in (self._pubs["/ltd/couplings"], self._pubs["/ltd/vehicles"], self._pub_summary)]
         deadline = time.monotonic() + float(self.params["wait_timeout_s"])
-        while time.monotonic() < deadline and any(p.get_subscription_count() < n for p in pubs):
+        while time.monotonic() < deadline and any(p.get_subscription_count() < k for p, k in want):
             if self._stopping.wait(0.02):
                 return
-        counts = [p.get_subscription_count() for p in pubs]
-        if min(counts) < n:
-            self.get_logger().warning(f"streaming with subscriber counts {counts} (< {n} after the wait)")
+        short = [(p.topic_name, p.get_subscription_count(), k) for p, k in want if p.get_subscription_count() < k]
+        if short:
+            self.get_logger().warning("streaming with fewer subscribers than waited for: "
+                                      + ", ".join(f"{t} {c} < {k}" for t, c, k in short))
 
     def _run(self) -> None:
         sc = self.scenario
@@ -229,7 +272,7 @@ class LTDNode(GraphNode):
             log.info(f"run {run_id!r}: solving the initial position (the first run compiles the numba kernels of "
                      f"rail_ltd, which can take a minute; later runs load them from the cache)")
             t0 = time.monotonic()
-            system, state, rootfind = prepare(sc)
+            system, state, rootfind = prepare(sc, self.overrides) if self.overrides else prepare(sc)
             log.info(f"run {run_id!r}: initial position {state.initial_position_m:+.3f} m "
                      f"({time.monotonic() - t0:.1f} s); running the train")
             self._wait_for_subscribers()
@@ -242,6 +285,7 @@ class LTDNode(GraphNode):
             stamp = int(round(float(r.t[-1]) * 1e9))
             values, labels = ltd_values(r)
             values.update({"n_couplings": float(system.n_couplings), "n_vehicles": float(system.n_vehicles)})
+            labels["params_yaml"] = json.dumps(self.overrides, sort_keys=True)   # the physics a re-run needs
             ok = ltd_run_ok(labels)
             msg = (f"scenario {sc.id}: LCF front {values['lcf_front_N'] / 1e3:.1f} kN, rear "
                    f"{values['lcf_rear_N'] / 1e3:.1f} kN, status {labels.get('status')}")
@@ -257,7 +301,8 @@ class LTDNode(GraphNode):
             log.error(f"run {run_id!r} failed: {type(exc).__name__}: {exc}")
             err = RunSummary("/ltd/summary", run_id, sc.id, False,
                              f"scenario {sc.id}: run failed: {type(exc).__name__}: {exc}"[:500], counts, {},
-                             {"status": "failed", "error": f"{type(exc).__name__}: {exc}"[:500]}, stamp)
+                             {"status": "failed", "error": f"{type(exc).__name__}: {exc}"[:500],
+                              "params_yaml": json.dumps(self.overrides, sort_keys=True)}, stamp)
             try:
                 self._publish_summary(err)
             except Exception as exc2:     # context already shut down

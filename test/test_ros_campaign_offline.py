@@ -1,0 +1,185 @@
+"""The graph campaign without ROS: the assessor following each run, summaries -> dataset rows, bad input.
+
+The rows of the graph are compared with the pool runner's in test_ros_campaign.py (real nodes);
+here: consecutive runs never mix in the assessor (follow = 'each'), what a failed, diverged or
+missing stage becomes in a row, and the checks that stop a bad campaign before any node starts.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rail_assess.verdict import Level
+from rail_campaign.families import build_samples
+from rail_campaign.runner import task_for
+from rail_campaign.spec import parse_spec
+from rail_core.errors import InputError
+from rail_core.scenario import Scenario
+from rail_ros.assessor import GraphAssessor
+from rail_ros.campaign_graph import ltd_columns, mb_columns, sample_row, twin_columns
+from rail_ros.summary import RunSummary
+from rail_ros.topics import EN_INDEX_NAMES
+
+from ros_helpers import clock, ltd_stream, summary_msg
+
+REPO = Path(__file__).resolve().parents[1]
+REF = REPO / "scenarios" / "reference.yaml"
+SC = Scenario.load(REF)
+STREAMS = ("/ltd/couplings", "/ltd/vehicles", "/clock")
+
+
+def _ltd_summary(run_id: str, counts: dict, front_N: float = 4e5, rear_N: float = 3e5) -> RunSummary:
+    return RunSummary("/ltd/summary", run_id, "reference", True, "", counts,
+                      {"lcf_front_N": front_N, "lcf_rear_N": rear_N, "n_couplings": 40.0},
+                      {"status": "standstill", "rootfind_converged": "true"}, 5)
+
+
+def _feed(a: GraphAssessor, messages) -> list:
+    out = []
+    for topic, msg in messages:
+        out += a.on_clock(msg) if topic == "/clock" else a.on_joint_state(topic, msg)
+    return out
+
+
+def _irs(statuses) -> list:
+    return [s for s in statuses if s.name.endswith("IRS 40421 DF_IRS")]
+
+
+# ----------------------------------------------------------------------------- the assessor follows each run
+@pytest.mark.parametrize("follow, mixed", [("each", False), ("next", True)])
+def test_each_scenario_starts_a_run_and_header_less_clock_samples_follow_it(follow: str, mixed: bool) -> None:
+    """rclpy may hand over run B's first /clock samples before B's first stamped message: with follow = 'each'
+    they count for B (started by its /scenario); today's default counts them for A (B then lacks them)."""
+    a = GraphAssessor(follow=follow, count_wait_s=5.0)
+    counts = {t: 3 for t in STREAMS}
+    a.on_scenario(REF.read_text())
+    _feed(a, ltd_stream(41, np.full((3, 40), -1e3), "run-A"))
+    out = a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-A", counts)))
+    assert _irs(out)[0].value("run_id") == "run-A" and a.verdict()["counts"]["/clock"]["received"] == 3
+    a.on_scenario(REF.read_text())                     # run B starts: ltd_node publishes the scenario first
+    b = ltd_stream(41, np.full((3, 40), -2e3), "run-B")
+    clocks = [m for m in b if m[0] == "/clock"]
+    rest = [m for m in b if m[0] != "/clock"]
+    _feed(a, clocks[:2] + rest + clocks[2:])           # two clock samples overtake B's first JointState
+    out = a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-B", counts)))
+    if mixed:
+        assert out == [] and any("/clock 1 of 3" in s.message for s in a.finish())
+    else:
+        assert a.run_id == "run-B" and [s.value("run_id") for s in _irs(out)] == ["run-B"]
+        assert a.verdict()["counts"] == {t: {"announced": 3, "received": 3} for t in STREAMS}
+        assert _irs(out)[0].value("c20.streamed_LCF_N") == 2e3        # B's peaks only, not A's
+
+
+def test_a_new_scenario_judges_what_still_waits_and_late_messages_of_ended_runs_are_ignored() -> None:
+    a = GraphAssessor(follow="each")
+    a.on_scenario(REF.read_text())
+    _feed(a, ltd_stream(41, np.full((2, 40), -1e3), "run-A"))
+    assert a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-A", {t: 5 for t in STREAMS}))) == []
+    out = a.on_scenario(REF.read_text())               # the campaign moved on (a timeout): A is judged now
+    assert [s.value("run_id") for s in _irs(out)] == ["run-A"]
+    missing = [s for s in out if s.name == "assess_node: run /ltd/summary"]
+    assert missing[0].level == Level.ERROR and "/ltd/couplings 2 of 5" in missing[0].message
+    assert a.run_id is None and a.pending == {}
+    late = ltd_stream(41, np.full((1, 40), -9e5), "run-A")
+    assert _feed(a, late[:1]) == [] and a.run_id is None            # A is not reopened
+    _feed(a, ltd_stream(41, np.full((1, 40), -3e3), "run-C"))
+    assert a.run_id == "run-C" and a.state.peak_compression_N.max() == 3e3
+
+
+def test_follow_mode_is_checked() -> None:
+    with pytest.raises(InputError, match="follow"):
+        GraphAssessor(follow="all")
+    with pytest.raises(InputError, match="run_id"):
+        GraphAssessor(follow="each", run_id="run-A")
+
+
+# ----------------------------------------------------------------------------- summaries -> rows
+SPEC = parse_spec({"name": "offl", "samples": 2, "seed": 3, "regime": "P", "stages": ["ltd", "mb", "twin"],
+                   "wagons": "existing", "train": {"n_wagons": 10, "trio_first_vehicle": 5}})
+
+
+def _task(k: int = 0) -> dict:
+    return task_for(SPEC, build_samples(SPEC)[k])
+
+
+def _index_summary(topic: str, ok: bool = True, **labels: str) -> RunSummary:
+    values = {n: 0.1 * (k + 1) for k, n in enumerate(EN_INDEX_NAMES)}
+    values.update({"SumY_ws1": 12_345.0, "DF_N": 0.5, "DF_Ph": 0.4, "DF_EN": 0.5, "mb_wall_s": 3.0})
+    return RunSummary(topic, "r", "offl-P-0000", ok, "MB run diverged: flange climb at t = 3.000 s" if not ok else "",
+                      {}, values if ok else {}, labels)
+
+
+def test_a_failed_ltd_run_is_a_failed_sample_with_its_error() -> None:
+    failed = RunSummary("/ltd/summary", "r", "offl-P-0000", False, "run failed", {}, {},
+                        {"status": "failed", "error": "RuntimeError: solver exploded"})
+    row = sample_row(_task(), failed, None, None, {})
+    assert row["status"] == "error" and row["valid"] is False and "solver exploded" in row["error"]
+    assert row["sample_id"] == "offl-P-0000" and row["curve_radius_m"] is not None     # inputs kept
+    row = sample_row(_task(), None, None, None, {}, error="timeout: no /ltd/summary of run r within 5 s")
+    assert row["status"] == "error" and "timeout" in row["error"] and row["lcf_front_kN"] is None
+
+
+def test_stage_summaries_become_the_pool_runners_columns() -> None:
+    mb = mb_columns(_index_summary("/mb/summary", status="stopped"))
+    assert mb["mb_status"] == "ok (stopped)" and mb["mb_sumy_1_kN"] == pytest.approx(12.345, rel=1e-15)
+    assert mb["mb_yq_1R"] == 0.1 and mb["mb_df_en"] == 0.5 and mb["mb_en_derailed"] is False
+    assert mb["mb_wall_s"] == 3.0
+    div = mb_columns(_index_summary("/mb/summary", ok=False, status="failed", error_kind="MBDivergence",
+                                    error="MB run diverged: flange climb at t = 3.000 s"))
+    assert div == {"mb_status": "diverged: flange climb at t = 3.000 s"}          # a result, no indexes
+    div = mb_columns(_index_summary("/mb/summary", ok=False, status="diverged: a wheel left the contact tables at "
+                                    "t = 3.000 s", error_kind="MBDivergence", error="MB run diverged: ..."))
+    assert div == {"mb_status": "diverged: a wheel left the contact tables at t = 3.000 s"}
+    err = mb_columns(_index_summary("/mb/summary", ok=False, status="failed", error="the LTD run failed"))
+    assert err["mb_status"].startswith("error: the LTD run failed")
+    tw = twin_columns(RunSummary("/twin/summary", "r", "x", True, "", {}, {"DF_N": 0.2, "DF_Ph": 0.3, "DF_EN": 0.3,
+                                                                          "P_derail": 0.01, "DF_EN_std": 0.05},
+                                 {"out_of_range": "curve_radius_m,tare_t_v21"}))
+    assert tw["twin_status"] == "ok (extrapolated: 2 inputs outside the training range)"
+    assert tw["twin_p_derail"] == 0.01 and tw["twin_df_en_std"] == 0.05 and tw["twin_yq_1R"] is None
+
+
+def test_a_stage_missing_from_the_graph_is_skipped_with_its_reason_and_a_missing_summary_is_an_error() -> None:
+    ltd = RunSummary("/ltd/summary", "r", "offl-P-0000", True, "", {},
+                     {"c05.max_compression_N": 3e5, "c06.max_compression_N": 2e5, "lcf_front_N": 3e5,
+                      "lcf_rear_N": 2e5, "initial_position_m": -10.0, "rootfind_iterations": 4.0},
+                     {"status": "standstill", "rootfind_converged": "true", "lcf_peak_side": "front"})
+    row = sample_row(_task(), ltd, None, None, {"twin": "skipped: no model"}, error="timeout: no /mb/summary")
+    assert row["status"] == "ok" and row["valid"] is True
+    assert row["lcf_front_kN"] == 300.0 and row["rootfind_iterations"] == 4 and row["rootfind_converged"] is True
+    assert row["twin_status"] == "skipped: no model" and row["mb_status"] == "error: timeout: no /mb/summary"
+    assert row["df_irs_paper"] > 0 and row["plcf_option"] == "paper"
+    assert ltd_columns(ltd)["lcf_peak_side"] == "front"
+
+
+# ----------------------------------------------------------------------------- bad input: nothing starts
+@pytest.fixture()
+def no_nodes(monkeypatch):
+    import rail_ros.campaign_graph as cg
+
+    def refuse(*a, **k):
+        raise AssertionError("a node was started")
+
+    monkeypatch.setattr(cg, "start_node", refuse)
+
+
+@pytest.mark.parametrize("text, extra, field", [
+    ("name: x\nsamples: 2\nseed: 1\nregime: P\nwagons: existing\ncolour: red\n", [], "colour"),
+    ("name: x\nsamples: 2\nseed: 1\nregime: P\nspace: {middle_mass_max: 30, tare_max: 36}\n", [], "space"),
+    ("name: x\nsamples: 2\nseed: 1\nregime: P\nsolve_position: false\n", [], "solve_position"),
+    ("name: x\nsamples: 2\nseed: 1\nregime: P\n", ["--workers", "2"], "--workers"),
+    ("name: x\nsamples: 2\nseed: 1\nregime: P\n", ["--rate", "0"], "--rate"),
+])
+def test_bad_spec_or_option_gives_one_line_exit_2_and_nothing_starts(tmp_path: Path, capsys, no_nodes, text: str,
+                                                                      extra: list, field: str) -> None:
+    from rail_cli import main
+
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(text)
+    out = tmp_path / "camp"
+    rc = main(["campaign", "run", str(spec), "--out", str(out), "--via-graph", "--no-progress", *extra])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and field in err[0] and "is invalid; allowed:" in err[0]
+    assert not out.exists()
