@@ -9,7 +9,8 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(include=["rail_core*", "rail_ltd*", "rail_mb*", "rail_twin*", "rail_assess*", "rail_campaign*", "rail_ros*", "rail_cli*"]),
-    package_data={"": ["data/*.yaml", "data/*.csv", "data/models/*/*.json", "data/models/*/*.npz"]},
+    package_data={"": ["data/*.yaml", "data/*.csv", "data/models/*/*.json", "data/models/*/*.npz",
+                      "data/models/*.parquet"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
@@ -27,6 +28,8 @@ setup(
             "ltd_node = rail_ros.nodes.ltd_node:main",
             "assess_node = rail_ros.nodes.assess_node:main",
             "twin_node = rail_ros.nodes.twin_node:main",
+            "mb_node = rail_ros.nodes.mb_node:main",
+            "campaign_node = rail_ros.nodes.campaign_node:main",
         ],
     },
 )

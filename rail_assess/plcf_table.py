@@ -425,7 +425,7 @@ def plcf_for_wagon(wagon: WagonSpec, curve_radius_m: float, wagon_type: str = "b
 # The provider is looked up by name so that rail_assess keeps working before rail_mb has it:
 # a module path and function taking (wagon: WagonSpec, curve_radius_m: float, wagon_type: str)
 # and returning the LCF (N) at which the MB s-curve test reaches DF_EN = 1 (Krishna et al. 2021).
-MB_PLCF_PROVIDER: tuple[str, str] = ("rail_mb.s_curve", "plcf_at_df_en_1")
+MB_PLCF_PROVIDER: tuple[str, str] = ("rail_mb.trio.scurve", "plcf_at_df_en_1")
 
 
 def mb_plcf_provider() -> Callable[[WagonSpec, float, str], float]:

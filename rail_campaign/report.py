@@ -55,8 +55,41 @@ def _status_counts(rows: Sequence[Mapping[str, Any]], col: str) -> list[dict[str
     return [{"status": s, "samples": n} for s, n in sorted(counts.items(), key=lambda kv: -kv[1])]
 
 
-def build_report(out_dir: Path, rows: list[dict[str, Any]], meta: Mapping[str, Any]) -> dict[str, Any]:
-    """Write figures into ``out_dir`` and return the page parts and the summary."""
+def _mb_flange_climb(status: str | None) -> bool:
+    from rail_twin.dataset import CENSORED, mb_outcome
+
+    return mb_outcome(status) == CENSORED
+
+
+TWIN_EVAL_FIGURES = (("twin_confusion.png", "Twin evaluation, Fig. 8a: confusion chart EN 14363 twin vs MB"),
+                     ("twin_df_en_scatter.png", "Twin evaluation, Fig. 8b: DF_EN twin vs MB"),
+                     ("twin_outputs_scatter.png", "Twin evaluation: the 20 indexes, twin vs MB (GP 90 % bars)"),
+                     ("twin_reliability.png", "Twin evaluation: reliability of P(DF_EN > 1)"))
+
+
+def _twin_evaluation_parts(d: Path, summary: dict[str, Any]) -> list[str]:
+    """Section of ``rail-safety twin evaluate``'s results (DIR/_report/twin/metrics.json and figures)."""
+    m = json.loads((d / "metrics.json").read_text(encoding="utf-8"))
+    keys = ("n", "n_ok", "n_censored", "n_training_samples_excluded", "agreement", "false_negative_rate",
+            "false_positive_rate", "r2_DF_EN", "coverage_90", "brier", "model", "model_git_commit",
+            "dataset_git_commit")
+    summary["twin_evaluation"] = {k: m.get(k) for k in keys}
+    out = ["<h2>Twin evaluation against MB (rail-safety twin evaluate)</h2>",
+           html_table([{"quantity": k, "value": m.get(k)} for k in keys])]
+    out += [f"<p class='note'><b>Warning: {html.escape(w)}</b></p>" for w in m.get("warnings") or []]
+    for name, cap in TWIN_EVAL_FIGURES:
+        if (d / name).is_file():
+            out.append(img_tag(d / name, cap))
+    return out
+
+
+def build_report(out_dir: Path, rows: list[dict[str, Any]], meta: Mapping[str, Any],
+                 twin_eval_dir: Path | None = None) -> dict[str, Any]:
+    """Write figures into ``out_dir`` and return the page parts and the summary.
+
+    ``twin_eval_dir``: the output of ``rail-safety twin evaluate DIR`` (metrics.json, figures),
+    shown as its own section when given.
+    """
     spec = meta.get("spec", {})
     valid = [r for r in rows if r["valid"]]
     n = len(valid)
@@ -193,14 +226,27 @@ def build_report(out_dir: Path, rows: list[dict[str, Any]], meta: Mapping[str, A
                      f"({html.escape(reason)}).</p>")
     cmp_twin = None
     both = mb_mask & twin_mask
-    if both.any():
+    climbed = np.array([_mb_flange_climb(r["mb_status"]) for r in valid]) & twin_mask
+    if both.any() or climbed.any():
+        # MB flange climb: MB derailed, DF_EN censored (no indexes); a twin calling it safe is a false negative
         en_b, tw = _col(valid, "mb_df_en")[both], _col(valid, "twin_df_en")[both]
-        cmp_twin = compare_labels(en_b > limit, tw > limit, "EN 14363 (MB)", "EN 14363 (twin)")
+        tw_c = _col(valid, "twin_df_en")[climbed]
+        cmp_twin = compare_labels(np.concatenate([en_b > limit, np.ones(tw_c.size, bool)]),
+                                  np.concatenate([tw, tw_c]) > limit, "EN 14363 (MB)", "EN 14363 (twin)")
         summary["twin_vs_mb"] = cmp_twin.to_dict()
-        parts.append("<h2>Twin against MB (Fig. 8)</h2>" + html_table(comparison_rows(cmp_twin)))
+        summary["twin_vs_mb_flange_climbs"] = int(tw_c.size)
+        parts.append("<h2>Twin stage against MB (Fig. 8)</h2>" + html_table(comparison_rows(cmp_twin)))
+        if tw_c.size:
+            parts.append(f"<p class='note'>{tw_c.size} MB flange climbs (DF_EN censored: MB derailed, no indexes) "
+                         f"are counted as MB-derailed; the twin called {int(np.sum(tw_c > limit))} of them "
+                         "derailed.</p>")
+        from rail_twin.evaluate import plot_df_en_scatter
+
         figs.append((figures.plot_confusion(cmp_twin, out_dir / "fig8a_confusion.png"), "Fig. 8a: twin vs MB"))
-        figs.append((figures.plot_risk_scatter(en_b, tw, out_dir / "fig8b_scatter.png", ylabel="DF_EN (twin)",
-                                               limit=limit), "Fig. 8b: twin DF_EN against MB DF_EN"))
+        figs.append((plot_df_en_scatter(en_b, tw, out_dir / "fig8b_scatter.png", tw_c, limit=limit),
+                     "Fig. 8b: twin DF_EN against MB DF_EN (flange climbs at the right edge)"))
+    if twin_eval_dir is not None:
+        parts.extend(_twin_evaluation_parts(Path(twin_eval_dir), summary))
 
     # ------------------------------------------------------------------ side by side with the paper
     pr = paper_results()
@@ -257,7 +303,11 @@ def write_campaign_report(campaign_dir: str | Path) -> Path:
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     try:
-        rep = build_report(tmp, rows, meta)
+        twin_eval = None
+        if (final / "twin" / "metrics.json").is_file():   # rail-safety twin evaluate DIR: keep and show it
+            twin_eval = tmp / "twin"
+            shutil.copytree(final / "twin", twin_eval)
+        rep = build_report(tmp, rows, meta, twin_eval_dir=twin_eval)
         (tmp / "report.html").write_text(html_page(rep["title"], rep["parts"]), encoding="utf-8")
         (tmp / "summary.json").write_text(json.dumps(json_safe(rep["summary"]), indent=2), encoding="utf-8")
         old = d / f".{REPORT_DIR}.{os.getpid()}.old"

@@ -77,6 +77,11 @@ def irs_stage(ctx: StageContext) -> dict[str, Any]:
     lcf = {f"c{m - 1:02d}": ctx.ltd.lcf(m - 1), f"c{m:02d}": ctx.ltd.lcf(m)}
     out: dict[str, Any] = {}
     for o in PLCF_OPTIONS:
+        if o == "mb" and ctx.plcf_option != "mb":       # one MB S-curve run per wagon: only when asked for
+            out.update({f"plcf_{o}_kN": None, f"df_irs_{o}": None, f"irs_derailed_{o}": None,
+                        f"plcf_{o}_note": "unavailable: not requested (spec plcf_option: mb runs the MB "
+                                          "S-curve test of each sample's middle wagon)"})
+            continue
         try:
             d = plcf_detail_for_wagon(ctx.scenario.trio[1], ctx.scenario.track.curve_radius_m, option=o)
         except PLCFUnavailable as exc:

@@ -7,6 +7,8 @@
   DIR/_graph/NNN/bag (rail_ros.campaign_graph); the same rows, the same resume rules
 - ``report DIR``: self-contained HTML report in DIR/_report/report.html (path printed)
 - ``compare DIR_NEW DIR_ACCEPTED``: IRS 40421 relative approach between two families
+- ``export DIR --out FILE.parquet``: the campaign's rows in one Parquet file with its spec and
+  provenance (rail_campaign.export), e.g. to commit a training set beside a twin model
 
 Exit codes: 0 done; 1 some samples failed or the run was interrupted (re-run resumes);
 2 bad input (one line naming field, value and what is allowed); 130 interrupted by Ctrl-C
@@ -47,6 +49,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     c.add_argument("new", help="campaign directory of the new family")
     c.add_argument("accepted", help="campaign directory of the accepted family")
     c.add_argument("--plcf-option", default=None, help="PLCF option of the DF_IRS labels (default: each campaign's)")
+    x = sub.add_parser("export", help="one Parquet file of a campaign's rows, with its spec and provenance")
+    x.add_argument("dir", help="campaign directory")
+    x.add_argument("--out", required=True, help="Parquet file to write (outside DIR)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -57,6 +62,11 @@ def run(args: argparse.Namespace) -> int:
 
         path = write_campaign_report(args.dir)
         print(path)
+        return 0
+    if args.action == "export":
+        from rail_campaign.export import export_dataset
+
+        print(export_dataset(args.dir, args.out))
         return 0
     from rail_campaign.compare import compare_campaigns
 

@@ -7,6 +7,10 @@ DF_Ph, DF_EN, simulated_s, wall_s), histories.npz and wheel_forces.png atomicall
 ``rail-safety mb s-curve-test --radius R``: UIC 530-2 style S-curve pushing test (an empty
 wagon between two loaded ones, quasi-static compressive ramp); last line JSON with
 ``lcf_at_limit_kN``.
+
+``rail-safety mb sensitivity --scenario SCENARIO.yaml [--ltd DIR] [--end S] [--out DIR]``: DF_EN
+of the middle wagon with each documented assumption at the low and high end of its range, one
+at a time (rail_mb.trio.sensitivity); last line JSON.
 """
 from __future__ import annotations
 
@@ -22,7 +26,8 @@ OUTPUT_NAMES = ("summary.json", "histories.npz", "wheel_forces.png", "scenario.y
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("target", help="scenario YAML file, or 's-curve-test'")
+    p.add_argument("target", help="scenario YAML file, 's-curve-test' or 'sensitivity'")
+    p.add_argument("--scenario", help="sensitivity: the scenario YAML file")
     p.add_argument("--out", help="output directory (summary.json, histories.npz, wheel_forces.png)")
     p.add_argument("--ltd", help="directory of a 'rail-safety ltd --out' run to take the LTD result from")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plot")
@@ -43,6 +48,8 @@ def run(args: argparse.Namespace) -> int:
                           ("s_curve.json",))
         print(json.dumps(res))
         return 0
+    if args.target == "sensitivity":
+        return _sensitivity(args)
     if not args.out:
         raise InputError("--out", None, "an output directory (required with a scenario)")
     from rail_cli.ltd import check_out_dir
@@ -77,3 +84,41 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+
+
+def _sensitivity(args: argparse.Namespace) -> int:
+    from rail_core.scenario import Scenario
+    from rail_mb.trio.ltd_drive import LTDInputs
+    from rail_mb.trio.sensitivity import sensitivity
+
+    if not args.scenario:
+        raise InputError("--scenario", None, "a scenario YAML file (required with 'sensitivity')")
+    if args.end is not None and not (0.0 < args.end <= 1000.0):
+        raise InputError("--end", args.end, "(0, 1000] s")
+    if args.out:
+        from rail_cli.ltd import check_out_dir
+
+        check_out_dir(Path(args.out))
+    scenario = Scenario.load(args.scenario)
+    first = scenario.train.trio_first_vehicle
+    if args.ltd:
+        ltd = LTDInputs.from_dir(args.ltd, first)
+    else:
+        from rail_ltd.run import run_scenario
+
+        ltd = LTDInputs.from_result(run_scenario(scenario), first)
+
+    def progress(r: dict) -> None:
+        what = "nominal" if r["name"] is None else f"{r['file']}.{r['name']} = {r['value']:g}"
+        print(f"  {what:45s} DF_EN {r['DF_EN']:.3f} ({r['governing_wheel']}, {r['wall_s']:.0f} s)", flush=True)
+
+    res = sensitivity(scenario, ltd, t_max=args.end, progress=progress)
+    print(f"{'parameter':40s} {'low':>10s} {'high':>10s}  DF_EN low / nominal / high")
+    for c in res["cases"]:
+        print(f"{c['file'] + '.' + c['name']:40s} {c['low']:10.4g} {c['high']:10.4g}  "
+              f"{c['DF_EN_low']:.3f} / {res['DF_EN_nominal']:.3f} / {c['DF_EN_high']:.3f}")
+    if args.out:
+        text = json.dumps(res, indent=2, allow_nan=False)
+        write_atomic(Path(args.out), lambda d: (d / "sensitivity.json").write_text(text), ("sensitivity.json",))
+    print(json.dumps(res, allow_nan=False))
+    return 0

@@ -4,7 +4,10 @@ numba (``cache=True``) invalidates a cached function only when its own source fi
 changes, not when a jitted function it calls from another file does; a stale cache then
 runs old code. ``use_cache_for(package)`` points ``numba.config.CACHE_DIR`` at
 ``$NUMBA_CACHE_DIR`` (default ``~/.cache/rail_safety/numba``) / ``<package>-<hash of the
-package's and rail_core's .py sources>``. Call it at the top of every kernel module, before ``@njit``.
+.py sources of every package with kernels>``. Call it at the top of every kernel module, before ``@njit``.
+The key spans all of ``KERNEL_PACKAGES`` because kernels call across them (the MB trio's
+step calls ``rail_ltd``'s coupler law and ``rail_mb.contact``'s tables): a change in any of
+them recompiles every kernel once, never runs a stale one.
 """
 from __future__ import annotations
 
@@ -37,15 +40,17 @@ def cache_base() -> Path:
 
 
 KEEP_VERSIONS = 3   # cache directories kept per package (newest first)
+KERNEL_PACKAGES = ("rail_core", "rail_ltd", "rail_mb")   # packages whose kernels call each other
 
 
 def use_cache_for(package: str) -> Path:
     """Set numba's cache directory for the kernels of ``package`` defined after this call.
 
-    The key covers the package and ``rail_core`` (kernels inline its constants); older
-    directories of the package beyond ``KEEP_VERSIONS`` are removed.
+    The key covers the package and every package of ``KERNEL_PACKAGES`` (kernels call and
+    inline across them); older directories of the package beyond ``KEEP_VERSIONS`` are removed.
     """
-    key = hashlib.sha256((source_hash(package) + source_hash("rail_core")).encode()).hexdigest()[:16]
+    parts = dict.fromkeys((package, *KERNEL_PACKAGES))
+    key = hashlib.sha256("".join(source_hash(p) for p in parts).encode()).hexdigest()[:16]
     path = cache_base() / f"{package}-{key}"
     numba.config.CACHE_DIR = str(path)
     _prune(package, path)

@@ -47,7 +47,7 @@ def _peer_rhs(sim):
         pv = pv.reshape(nws, 3)
         a = base
         K.forces(q, v, fr, pq, pv, s_ws, *a[8:24], *a[24:38], a[38], a[39], a[40], a[41], a[42], a[43],
-                 a[44], 1.0, a[50], a[51], a[52], a[53], *a[54:60], a[60], a[61], *scratch.values())
+                 a[44], 1.0, a[50], a[51], a[52], a[53], *a[54:60], a[60], a[61], a[62], *scratch.values())
         return np.concatenate([v.ravel(), (scratch["Qf"] / inv).ravel(), scratch["fdot"], pv.ravel(),
                                scratch["pacc"].ravel()])
 
@@ -89,25 +89,31 @@ def run_benchmark(repeat: int = 3) -> dict:
     best = None
     for _ in range(max(1, repeat)):
         sim = fresh(model)
+        c0 = time.process_time()
         sim.advance(1.0)
+        cpu = time.process_time() - c0
         if best is None or sim.wall_s < best[0]:
-            best = (sim.wall_s, sim.steps)
-    wall, steps = best
+            best = (sim.wall_s, sim.steps, cpu)
+    wall, steps, cpu_step = best
     us_step = wall / steps * 1e6
-    # shares: forces alone, contact alone (same pose), the rest is the integration update
+    cpu_us_step = cpu_step / steps * 1e6
+    # shares of the step's CPU time (robust when other jobs share the cores): forces alone,
+    # contact alone (same pose), the rest is the integration update; best of 3 each
     n = 2000
     rec = np.zeros((1, 1 + model.n_wheelsets * K.REC_WS + model.n_wagons * K.REC_WG + model.n_couplings * K.REC_CP))
     args = sim.kernel_args(n, rec)
     K.forces_loop(1, *args[1:], False)
     K.forces_loop(1, *args[1:], True)
-    t1 = time.perf_counter()
-    K.forces_loop(n, *args[1:], False)
-    t_forces = (time.perf_counter() - t1) / n * 1e6
-    t1 = time.perf_counter()
-    K.forces_loop(n, *args[1:], True)
-    t_contact = (time.perf_counter() - t1) / n * 1e6
-    share_contact = min(t_contact / us_step, 1.0)
-    share_elements = max(t_forces - t_contact, 0.0) / us_step
+    t_forces = t_contact = float("inf")
+    for _ in range(3):
+        c0 = time.process_time()
+        K.forces_loop(n, *args[1:], False)
+        t_forces = min(t_forces, (time.process_time() - c0) / n * 1e6)
+        c0 = time.process_time()
+        K.forces_loop(n, *args[1:], True)
+        t_contact = min(t_contact, (time.process_time() - c0) / n * 1e6)
+    share_contact = min(t_contact / cpu_us_step, 1.0)
+    share_elements = max(t_forces - t_contact, 0.0) / cpu_us_step
     share_integration = max(1.0 - share_contact - share_elements, 0.0)
     # peer: scipy LSODA on the middle wagon alone, 0.05 s
     single = build_model([sc.trio[1]], contact=model.contact)
@@ -127,7 +133,8 @@ def run_benchmark(repeat: int = 3) -> dict:
     peer_rate = peer_wall / max(peer_t, 1e-9)
     ref_window_s = 25.0
     return {"bench": "mb", "simulated_s": 1.0, "wall_s": round(wall, 4), "steps": int(steps),
-            "us_per_step": round(us_step, 2), "real_time_factor": round(1.0 / wall, 3),
+            "us_per_step": round(us_step, 2), "cpu_us_per_step": round(cpu_us_step, 2),
+            "real_time_factor": round(1.0 / wall, 3), "real_time_factor_cpu": round(1.0 / cpu_step, 3),
             "reference_window_estimate_wall_s": round(ref_window_s * wall, 1),
             "share_contact": round(share_contact, 3), "share_suspension_buffers": round(share_elements, 3),
             "share_integration": round(share_integration, 3),

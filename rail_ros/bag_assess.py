@@ -20,6 +20,7 @@ from typing import Any
 
 from rosbags.typesys import Stores, get_typestore
 
+from rail_assess.verdict import Level
 from rail_core.errors import InputError
 
 from .assessor import GraphAssessor
@@ -34,8 +35,15 @@ _STORE = get_typestore(Stores.ROS2_JAZZY)
 
 
 def assess_bag(bag: str | Path, run_id: str | None = None) -> dict[str, Any]:
-    """Verdict of a bag, input errors, counts, completeness and the verdict recorded in it."""
-    a = GraphAssessor(node_name="assess_bag", run_id=run_id)
+    """Verdict of a bag, input errors, counts, completeness and the verdict recorded in it.
+
+    A bag of several runs (a campaign through the graph: one ``/scenario`` per run) is
+    assessed run by run, as the campaign's assess node does (``follow="each"``): ``runs``
+    holds each run's verdict, ``verdict`` the worst of them. ``run_id`` assesses one run only.
+    """
+    multi = run_id is None and scenario_count(bag) > 1
+    a = GraphAssessor(node_name="assess_bag", run_id=run_id, follow="each" if multi else "next")
+    runs: list[dict[str, Any]] = []
     counts: Counter[str] = Counter()
     errors: list[dict[str, Any]] = []
     recorded: dict[str, dict[str, Any]] = {}
@@ -46,6 +54,9 @@ def assess_bag(bag: str | Path, run_id: str | None = None) -> dict[str, Any]:
             continue
         msg = _STORE.deserialize_cdr(m.data, m.type)
         if m.topic == "/scenario":
+            if multi and a.run_id is not None:     # the next /scenario closes this run: judge it first
+                errors += [s.to_dict() for s in a.finish() if ": input " in s.name]
+                runs.append(_run_verdict(a))
             out = a.on_scenario(msg.data)
         elif m.topic == "/clock":
             out = a.on_clock(msg)
@@ -68,12 +79,29 @@ def assess_bag(bag: str | Path, run_id: str | None = None) -> dict[str, Any]:
     out = a.finish()
     errors += [s.to_dict() for s in out if ": input " in s.name]
     errors += [s.to_dict() for s in a.unassessed()]
-    v = a.verdict()
-    v["rules"] = {k.split(": ", 1)[-1]: r for k, r in v["rules"].items()}
+    v = _run_verdict(a)
+    if multi:
+        runs.append(v)
+        v = max(runs, key=lambda r: -1 if r["level"] is None else int(Level[r["level"]]))
     report = completeness(bag, dict(counts), announced)
     return {"bag": str(bag), "file": str(mcap_file(bag)), "complete": report["complete"],
             "closed": report["closed"], "verdict": v, "input_errors": errors, "message_counts": dict(counts),
-            "completeness": report, "recorded_verdict": recorded}
+            "completeness": report, "recorded_verdict": recorded, "runs": runs}
+
+
+def _run_verdict(a: GraphAssessor) -> dict[str, Any]:
+    """The followed run's verdict with the rule names stripped of the node prefix."""
+    v = a.verdict()
+    v["rules"] = {k.split(": ", 1)[-1]: r for k, r in v["rules"].items()}
+    return v
+
+
+def scenario_count(bag: str | Path) -> int:
+    """How many ``/scenario`` messages (runs) a bag holds: from metadata.yaml, else by reading that topic."""
+    counts = metadata_counts(bag) if Path(bag).is_dir() else None
+    if counts is not None:
+        return counts.get("/scenario", 0)
+    return sum(1 for _ in read_bag(bag, topics=["/scenario"]))
 
 
 def completeness(bag: str | Path, counts: dict[str, int], announced: dict[str, dict[str, int]]) -> dict[str, Any]:

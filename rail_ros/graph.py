@@ -2,21 +2,24 @@
 
 :func:`run_graph` gives the run an id (:func:`rail_ros.topics.new_run_id`) and
 a namespace of its own, so that two graphs in one ROS domain never see each
-other's topics, then starts the nodes of :func:`default_nodes` (or the list it
-is given: a recorder, ``assess_node``, and producers such as ``ltd_node``; an
-``mb_node`` or ``twin_node`` slots in as one more :class:`NodeSpec`), each in
-its own process and session (pids in ``LOGS/pids.json``, output in
-``LOGS/<node>.log``, forwarded line by line to ``progress``). It waits for the
-verdict the assess node writes and for the producers to end, then stops the
-recorder with SIGINT (it drains until idle and closes the bag) and checks the
-bag: every stream must hold the count its summary announced. On Ctrl-C,
-SIGTERM, SIGHUP, a timeout or a node that dies, the others are stopped the same
-way (SIGINT, SIGKILL after ``stop_timeout_s``); the nodes also die with the
-runner (PR_SET_PDEATHSIG = SIGTERM), even if it is killed with SIGKILL.
+other's topics, then starts the nodes of :func:`default_nodes` (assess_node,
+the recorder; mb_node; twin_node when a twin model is given or shipped;
+ltd_node) or of the list it is given, each in its own process and session
+(pids in ``LOGS/pids.json``, output in ``LOGS/<node>.log``, forwarded line by
+line to ``progress``); a node with a ``ready`` line is waited for before the
+next one starts. It waits for the verdict the assess node writes and for the
+producers to end, then stops the recorder with SIGINT (it drains until idle and
+closes the bag) and checks the bag: every producer's summary is in it and every
+stream holds the count its summary announced (``/mb/wheel_forces`` included).
+On Ctrl-C, SIGTERM, SIGHUP, a timeout or a node that dies, the others are
+stopped the same way (SIGINT, SIGKILL after ``stop_timeout_s``); the nodes also
+die with the runner (PR_SET_PDEATHSIG = SIGTERM), even if it is killed with
+SIGKILL.
 """
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import os
 import signal
@@ -66,6 +69,8 @@ class NodeSpec:
     module: str
     params: Mapping[str, Any]
     recorder: bool = False            # the recorder/assessor: started first, stopped last (it closes the bag)
+    summary: str = ""                 # the summary topic this producer must publish (the bag check needs it)
+    ready: str = ""                   # a log line that says the node has subscribed; later nodes start after it
 
 
 @dataclasses.dataclass
@@ -139,17 +144,48 @@ def start_node(spec: NodeSpec, namespace: str, log_dir: Path, env: Mapping[str, 
     return NodeProcess(spec.name, proc, log, spec.recorder)
 
 
+MB_NODE = NodeSpec("mb_node", "rail_ros.nodes.mb_node", {}, summary="/mb/summary", ready="mb_node ready")
+TWIN_NODE = NodeSpec("twin_node", "rail_ros.nodes.twin_node", {}, summary="/twin/summary", ready="twin model")
+
+
 def default_nodes(scenario_path: Path, run_id: str, bag: Path, verdict_file: Path, output_rate_hz: float,
-                  realtime_factor: float) -> list[NodeSpec]:
-    """assess_node (records, follows ``run_id``) and ltd_node (the scenario, one run, exits after it)."""
-    return [
-        NodeSpec("assess_node", "rail_ros.nodes.assess_node",
-                 {"bag_path": str(bag.resolve()), "verdict_file": str(verdict_file), "run_id": run_id}, recorder=True),
-        NodeSpec("ltd_node", "rail_ros.nodes.ltd_node",
-                 {"scenario_file": str(scenario_path), "autostart": True, "output_rate_hz": float(output_rate_hz),
-                  "realtime_factor": float(realtime_factor), "wait_for_subscribers": 1, "run_id": run_id,
-                  "exit_after_run": True}),
-    ]
+                  realtime_factor: float, mb: bool = True, twin_model: str | None = None,
+                  mb_params: Mapping[str, Any] | None = None) -> list[NodeSpec]:
+    """assess_node (records, follows ``run_id``), mb_node (unless ``mb`` is false), twin_node (when
+    ``twin_model`` is not None: a model directory, "" = the shipped one) and ltd_node (the scenario, one
+    run); every producer exits after its run. The consumers start before ltd_node streams: each is started
+    after the previous one logged its ``ready`` line, and ltd_node waits for assess_node (and mb_node) on
+    its couplings, vehicles and summary before streaming. ``mb_params``:
+    further mb_node parameters (e.g. ``window_end_s``)."""
+    nodes = [NodeSpec("assess_node", "rail_ros.nodes.assess_node",
+                      {"bag_path": str(bag.resolve()), "verdict_file": str(verdict_file), "run_id": run_id},
+                      recorder=True)]
+    if mb:
+        nodes.append(dataclasses.replace(MB_NODE, params={"run_id": run_id, "exit_after_run": True,
+                                                          **(mb_params or {})}))
+    if twin_model is not None:
+        model = {"model": str(twin_model)} if twin_model else {}     # "" = shipped: rcl refuses `-p model:=`
+        nodes.append(dataclasses.replace(TWIN_NODE, params={**model, "run_id": run_id, "exit_after_run": True}))
+    nodes.append(NodeSpec("ltd_node", "rail_ros.nodes.ltd_node",
+                          {"scenario_file": str(scenario_path), "autostart": True,
+                           "output_rate_hz": float(output_rate_hz), "realtime_factor": float(realtime_factor),
+                           "wait_for_subscribers": 1, "wait_for_stream_subscribers": 1 + int(mb),
+                           "run_id": run_id, "exit_after_run": True},
+                          summary="/ltd/summary"))
+    return nodes
+
+
+def twin_model_arg(twin_model: str | Path | None, twin: bool = True) -> str | None:
+    """The twin_node ``model`` parameter of a graph: the given directory (checked now: one InputError, nothing
+    started), else "" when the shipped model exists, else None (no twin_node); None when ``twin`` is false."""
+    from rail_twin.model_io import JSON_NAME, SHIPPED_MODEL, load_model   # here: rail_twin only when a graph starts
+
+    if not twin:
+        return None
+    if twin_model is not None:
+        load_model(twin_model)
+        return str(Path(twin_model).resolve())
+    return "" if (SHIPPED_MODEL / JSON_NAME).is_file() else None
 
 
 @dataclasses.dataclass
@@ -174,17 +210,24 @@ def check_scenario_file(path: str | Path) -> Scenario:
 
 
 def run_graph(scenario_path: str | Path, bag: str | Path | None = None, output_rate_hz: float = 20.0,
-              realtime_factor: float = 0.0, timeout_s: float = 300.0, stop_timeout_s: float = 30.0,
+              realtime_factor: float = 0.0, timeout_s: float = 600.0, stop_timeout_s: float = 30.0,
               env: Mapping[str, str] | None = None, log_dir: str | Path | None = None,
-              nodes: Callable[..., list[NodeSpec]] = default_nodes,
-              progress: Callable[[str], None] | None = None) -> GraphResult:
+              nodes: Callable[..., list[NodeSpec]] | None = None,
+              progress: Callable[[str], None] | None = None, mb: bool = True,
+              twin_model: str | Path | None = None, twin: bool = True,
+              mb_params: Mapping[str, Any] | None = None) -> GraphResult:
     """Run the graph on a scenario file; returns the verdict, the bag and its per-topic counts.
 
-    Bad input (scenario, rate, a bag that exists or cannot be created) raises InputError before any process.
+    ``nodes`` builds the node list (default :func:`default_nodes` with ``mb`` and the twin model of
+    :func:`twin_model_arg`; ``mb_params``: further mb_node parameters). Bad input (scenario, rate, a bag
+    that exists or cannot be created, a twin model that does not load) raises InputError before any process.
     """
     path = Path(scenario_path).resolve()
     sc = check_scenario_file(path)
     check_positive("--rate", output_rate_hz, unit="Hz")
+    if nodes is None:
+        nodes = functools.partial(default_nodes, mb=mb, twin_model=twin_model_arg(twin_model, twin),
+                                  mb_params=mb_params)
     run_id = new_run_id(sc.id)
     bag_path = Path(bag) if bag else DEFAULT_BAG_DIR / run_id
     if bag_path.exists() and (any(bag_path.glob("*.mcap")) or (bag_path / "metadata.yaml").exists()):
@@ -217,7 +260,10 @@ def run_graph(scenario_path: str | Path, bag: str | Path | None = None, output_r
     if res.status == "verdict":
         res.bag_counts = metadata_counts(bag_path)
         short = _short_counts(res.verdict, res.bag_counts)
-        if short:
+        absent = [s.summary for s in specs if s.summary and (res.bag_counts or {}).get(s.summary, 0) < 1]
+        if absent:
+            res.status, res.detail = "incomplete", "no " + ", ".join(absent) + " in the bag"
+        elif short:
             res.status, res.detail = "incomplete", "bag holds fewer samples than announced: " + short
         elif any(": run " in name for name in (res.verdict or {}).get("rules", {})):
             res.status, res.detail = "incomplete", "the verdict reports a failed run or missing samples"
@@ -243,10 +289,12 @@ def _run(procs: list[NodeProcess], specs: Sequence[NodeSpec], namespace: str, lo
                 progress(f"[{p.name}] {line}")
 
     try:
+        deadline = time.monotonic() + timeout_s
         for spec in sorted(specs, key=lambda s: not s.recorder):          # recorder first
             procs.append(start_node(spec, namespace, logs, env))
-        (logs / "pids.json").write_text(json.dumps({p.name: p.proc.pid for p in procs}))
-        deadline = time.monotonic() + timeout_s
+            (logs / "pids.json").write_text(json.dumps({p.name: p.proc.pid for p in procs}))
+            if spec.ready:
+                _wait_ready(procs[-1], spec.ready, deadline, forward)
         while time.monotonic() < deadline:
             forward()
             producers_done = all(p.proc.poll() is not None for p in procs if not p.recorder)
@@ -281,6 +329,18 @@ def _run(procs: list[NodeProcess], specs: Sequence[NodeSpec], namespace: str, lo
     if status == "verdict" and codes.get(next((p.name for p in procs if p.recorder), ""), 0) != 0:
         status, detail = "node_failed", "the recorder did not exit cleanly"
     return GraphResult(status, verdict, Path(), "", codes, {p.name: p.log for p in procs}, detail)
+
+
+def _wait_ready(p: NodeProcess, line: str, deadline: float, forward: Callable[[], None]) -> None:
+    """Wait until ``p``'s log holds ``line`` (it has subscribed), it exits, or ``deadline``."""
+    while time.monotonic() < deadline and p.proc.poll() is None:
+        forward()
+        try:
+            if line in p.log.read_text(errors="replace"):
+                return
+        except OSError:
+            pass
+        time.sleep(0.05)
 
 
 def format_verdict(verdict: Mapping[str, Any]) -> list[str]:

@@ -6,6 +6,12 @@ inputs, 20 outputs). Measured in the same run:
 - ``predict_us``: one scenario, all 20 indexes + DF ratios + range flags (Twin.predict_one);
 - ``batch_per_s``: 10^5 scenarios through Twin.predict (indexes, ratios, range flags);
 - ``fit_s``: training with tuning of (gamma, sig2) for all 20 outputs (LSSVMRegressor);
+- ``fit_gp_s``: the GP twin's fit (20 outputs, ARD, 2 fixed + 1 random start screened, the
+  best polished; rail_twin.gp), ``calibrate_gp_s`` its 5-fold calibration, and ``train_s``
+  = fit_s + fit_gp_s + calibrate_gp_s, what ``twin train`` costs;
+  the peer of its hot loop: one log marginal likelihood with gradient (16 ARD length
+  scales) by scikit-learn's ``GaussianProcessRegressor.log_marginal_likelihood`` against
+  ours (``ratio_gp_nll_vs_gpr``);
 - the peers a user would pick on the same standardised data and kernels:
   ``sklearn.kernel_ridge.KernelRidge`` (kernel "rbf" with gamma = c_j, alpha = 1/gamma_j;
   no bias term) and ``sklearn.gaussian_process.GaussianProcessRegressor`` (RBF with
@@ -65,6 +71,24 @@ def _run(repeat: int) -> dict:
     fit_s, CPU["fit"] = time.perf_counter() - t0, time.process_time() - c0
     n_eval = est.tuning_result_.n_evaluations
     twin = Twin(est, X, Y)
+    from sklearn.gaussian_process.kernels import WhiteKernel
+
+    from .gp import GPTwin, neg_log_marginal_likelihood
+
+    Xs0, Zs0 = est.x_std_.transform(X), est.y_std_.transform(Y)
+    t0, c0 = time.perf_counter(), time.process_time()
+    l0 = np.sqrt(0.5 / kernel_factor(est.sig2_, est.kernel_convention))
+    gtw = GPTwin.fit(Xs0, Zs0, seed=0, n_restarts=1, init_length=l0)
+    fit_gp_s, CPU["fit_gp"] = time.perf_counter() - t0, time.process_time() - c0
+    t0, c0 = time.perf_counter(), time.process_time()
+    gtw.calibrate_cv(n_folds=5, seed=0)
+    cal_gp_s, CPU["cal_gp"] = time.perf_counter() - t0, time.process_time() - c0
+    d = X.shape[1]
+    theta = np.log(np.r_[1.0, np.full(d, 4.0), 0.05])
+    ard = GaussianProcessRegressor(ConstantKernel() * RBF(np.ones(d)) + WhiteKernel(), optimizer=None)
+    ard.fit(Xs0, Zs0[:, 0])
+    nll_s = _best(lambda: neg_log_marginal_likelihood(theta, Xs0, Zs0[:, 0]), repeat, 10)
+    sk_nll_s = _best(lambda: ard.log_marginal_likelihood(theta, eval_gradient=True), repeat, 3)
     x = Xb[0]
     twin.predict_one(x)                      # JIT warm-up (cached after the first run)
     twin.predict(Xb[:10])
@@ -108,6 +132,9 @@ def _run(repeat: int) -> dict:
     print(f"  batch of {N_BATCH:d}      {N_BATCH / batch_s:8.0f} /s  (KernelRidge {N_BATCH / kr_batch:8.0f} /s, "
           f"GPR {N_BATCH / gp_batch:8.0f} /s); one thread {N_BATCH / batch1_s:.0f} /s")
     print(f"  fit with tuning       {fit_s:8.2f} s    ({n_eval} LOO evaluations)")
+    print(f"  GP twin fit (20 ARD)  {fit_gp_s:8.2f} s    (CPU {CPU['fit_gp']:.2f} s); 5-fold calibration "
+          f"{cal_gp_s:.2f} s (CPU {CPU['cal_gp']:.2f} s); twin train total {fit_s + fit_gp_s + cal_gp_s:.2f} s")
+    print(f"  GP -log p + gradient  {nll_s * 1e3:8.2f} ms   (GaussianProcessRegressor {sk_nll_s * 1e3:8.2f} ms)")
     print(f"  fit, fixed (g, sig2)  {fit_fixed_s * 1e3:8.1f} ms   (KernelRidge x20 {kr_fit * 1e3:8.1f} ms, "
           f"GPR x20 {gp_fit * 1e3:8.1f} ms)")
     print(f"  CPU time of this process (what a quiet machine gives as wall time): one prediction "
@@ -125,4 +152,9 @@ def _run(repeat: int) -> dict:
         "ratio_vs_gpr": gp_one / predict_s, "ratio_batch_vs_gpr": gp_batch / batch_s,
         "ratio_fit_vs_gpr": gp_fit / fit_fixed_s,
         "max_dev_vs_gpr": gp_dev, "max_dev_vs_kernelridge": kr_dev,
+        "fit_gp_s": fit_gp_s, "fit_gp_cpu_s": CPU["fit_gp"], "calibrate_gp_s": cal_gp_s,
+        "calibrate_gp_cpu_s": CPU["cal_gp"], "train_s": fit_s + fit_gp_s + cal_gp_s,
+        "train_cpu_s": CPU["fit"] + CPU["fit_gp"] + CPU["cal_gp"],
+        "gp_nll_ms": nll_s * 1e3, "gp_nll_gpr_ms": sk_nll_s * 1e3,
+        "ratio_gp_nll_vs_gpr": sk_nll_s / nll_s,
     }

@@ -29,12 +29,17 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy import linalg, optimize
+from scipy import linalg, optimize, stats
 
 from rail_core.config import Params, load_params
 from rail_core.errors import InputError
 
+from .gp_kernels import ard_gradient, ard_kernel_lower
 from .kernels import sq_distances
+
+
+CALIBRATIONS = ("none", "cv")
+CV_LEVEL = 0.9      # the central interval whose cross-validated coverage the calibration matches
 
 
 @lru_cache(maxsize=1)
@@ -50,13 +55,14 @@ class GPBounds:
     length_scale: tuple[float, float]
     noise_var: tuple[float, float]
     maxiter: int
+    screen_iter: int = 15
 
     @classmethod
     def from_file(cls) -> "GPBounds":
         """The search box of rail_twin/data/gp.yaml."""
         p = gp_params()
         return cls((p["signal_var_min"], p["signal_var_max"]), (p["length_scale_min"], p["length_scale_max"]),
-                   (p["noise_var_min"], p["noise_var_max"]), int(p["maxiter"]))
+                   (p["noise_var_min"], p["noise_var_max"]), int(p["maxiter"]), int(p["screen_iter"]))
 
     def log_bounds(self, d: int) -> tuple[np.ndarray, np.ndarray]:
         lo = np.log([self.signal_var[0]] + [self.length_scale[0]] * d + [self.noise_var[0]])
@@ -68,40 +74,28 @@ def neg_log_marginal_likelihood(theta: np.ndarray, Xs: np.ndarray, z: np.ndarray
     """-log p(z | X, theta) and its gradient, theta = (log s^2, log l_1..l_d, log sn^2) (R&W eq. 5.8-5.9).
 
     With W = a a^T - K^-1 (a = K^-1 z) and M = W o K_f (K_f the noise-free part),
-    d/dlog l_d = -1/2 sum_ij M_ij (x_id - x_jd)^2 / l_d^2 is formed as
-    -(sum_i x_id^2 (M 1)_i - x_d^T M x_d) / l_d^2: O(n^2 d), no (n, n, d) tensor.
-    The order of theta is scikit-learn's for ConstantKernel * RBF + WhiteKernel.
+    d/dlog l_d = -1/2 sum_ij M_ij (x_id - x_jd)^2 / l_d^2, formed in one compiled pass over
+    the lower triangle (:mod:`rail_twin.gp_kernels`): O(n^2 d), no (n, n, d) tensor; K and
+    K^-1 by LAPACK dpotrf / dpotri in place. The order of theta is scikit-learn's for
+    ConstantKernel * RBF + WhiteKernel.
     """
     n, d = Xs.shape
     s2, ls, sn2 = math.exp(theta[0]), np.exp(theta[1:-1]), math.exp(theta[-1])
-    Xl = Xs / ls
-    Kf = s2 * np.exp(-0.5 * sq_distances(Xl, Xl))
-    K = Kf.copy()
+    Kf = np.empty((n, n), order="F")
+    ard_kernel_lower(np.ascontiguousarray(Xs / ls), s2, Kf)
+    K = Kf.copy(order="F")
     K[np.diag_indices(n)] += sn2
-    try:
-        L = linalg.cholesky(K, lower=True, check_finite=False)
-    except linalg.LinAlgError:
-        return 1e25, np.zeros_like(theta)
-    a = linalg.cho_solve((L, True), z, check_finite=False)
-    nll = 0.5 * float(z @ a) + float(np.log(np.diag(L)).sum()) + 0.5 * n * math.log(2.0 * math.pi)
-    Kinv = _inverse_from_cholesky(L)
-    W = np.outer(a, a) - Kinv
-    M = W * Kf
-    g = np.empty_like(theta)
-    g[0] = -0.5 * M.sum()
-    m1 = M.sum(axis=1)
-    quad = np.einsum("id,id->d", Xs, M @ Xs)
-    g[1:-1] = -(np.einsum("id,i->d", Xs * Xs, m1) - quad) / (ls * ls)
-    g[-1] = -0.5 * sn2 * np.trace(W)
-    return nll, g
-
-
-def _inverse_from_cholesky(L: np.ndarray) -> np.ndarray:
-    """K^-1 from the lower Cholesky factor (LAPACK dpotri, then symmetrised)."""
-    inv, info = linalg.lapack.dpotri(L, lower=1)
+    L, info = linalg.lapack.dpotrf(K, lower=1, clean=0, overwrite_a=1)
     if info != 0:
-        raise linalg.LinAlgError(f"dpotri info {info}")
-    return np.tril(inv) + np.tril(inv, -1).T
+        return 1e25, np.zeros_like(theta)
+    a, info = linalg.lapack.dpotrs(L, z, lower=1)
+    nll = 0.5 * float(z @ a) + float(np.log(np.diag(L)).sum()) + 0.5 * n * math.log(2.0 * math.pi)
+    Kinv, info = linalg.lapack.dpotri(L, lower=1, overwrite_c=1)
+    if info != 0:
+        return 1e25, np.zeros_like(theta)
+    g = np.empty_like(theta)
+    ard_gradient(np.ascontiguousarray(Xs), 1.0 / (ls * ls), a, Kinv, Kf, sn2, g)
+    return nll, g
 
 
 @dataclasses.dataclass
@@ -123,7 +117,8 @@ class GPOutput:
 class GPTwin:
     """GPs for every column of Z on standardised inputs Xs (shared), fitted or from arrays."""
 
-    def __init__(self, Xs: np.ndarray, Z: np.ndarray, outputs: list[GPOutput]) -> None:
+    def __init__(self, Xs: np.ndarray, Z: np.ndarray, outputs: list[GPOutput],
+                 std_scale: np.ndarray | None = None, error_correlation: np.ndarray | None = None) -> None:
         self.Xs = np.ascontiguousarray(Xs, dtype=float)
         self.Z = np.ascontiguousarray(np.asarray(Z, dtype=float).reshape(len(Xs), -1))
         self.outputs = outputs
@@ -132,8 +127,61 @@ class GPTwin:
         for o, z in zip(outputs, self.Z.T):
             self._factor(o, z)
         self.loo_residuals, self.loo_var = self._loo()
+        m = self.Z.shape[1]
         self.error_correlation = _nearest_correlation(
-            np.corrcoef((self.loo_residuals / np.sqrt(self.loo_var)).T)) if self.Z.shape[1] > 1 else np.ones((1, 1))
+            np.corrcoef((self.loo_residuals / np.sqrt(self.loo_var)).T)) if m > 1 else np.ones((1, 1))
+        self.std_scale = np.ones(m)
+        self.calibration = "none"
+        if std_scale is not None:
+            self.std_scale = np.asarray(std_scale, dtype=float).reshape(m)
+            self.calibration = "cv"
+        if error_correlation is not None:
+            self.error_correlation = np.asarray(error_correlation, dtype=float).reshape(m, m)
+
+    def calibrate_cv(self, n_folds: int = 5, seed: int = 0, maxiter: int = 20,
+                     bounds: GPBounds | None = None) -> np.ndarray:
+        """Calibrate the predictive std and the error correlation by K-fold cross-validation (docs/twin.md 3).
+
+        For each of ``n_folds`` seeded folds the hyperparameters are refitted on the other
+        folds (L-BFGS-B warm-started at the full-data optimum, ``maxiter`` iterations) and the
+        fold is predicted: z = (y - mean) / std. Then, per output, the scale
+        c_j = max(1, q_0.9(|z_j|) / 1.645), which makes the central 90 % interval cover 90 %
+        of the cross-validated samples (a quantile, not the rms: a few large residuals of a
+        kinked output would over-widen every interval); floored at 1: it widens intervals the
+        data show too narrow, never narrows them. The error correlation becomes the
+        correlation of z (replacing the LOO one). Returns z (n, m).
+        """
+        from threadpoolctl import threadpool_limits
+
+        n, m = self.Z.shape
+        d = self.Xs.shape[1]
+        if not (2 <= n_folds <= n):
+            raise InputError("gp cv_folds", n_folds, f"an integer in [2, n = {n}]")
+        bnd = bounds or GPBounds.from_file()
+        lo, hi = bnd.log_bounds(d)
+        rng = np.random.default_rng(seed)
+        folds = np.array_split(rng.permutation(n), n_folds)
+        Zcv = np.empty((n, m))
+        with threadpool_limits(limits=1, user_api="blas"):
+            for test in folds:
+                train = np.setdiff1d(np.arange(n), test)
+                Xtr, Ztr = self.Xs[train], self.Z[train]
+                outs = []
+                for j, o in enumerate(self.outputs):
+                    t0 = np.clip(np.log(np.r_[o.signal_var, o.length_scales, o.noise_var]), lo, hi)
+                    r = optimize.minimize(neg_log_marginal_likelihood, t0, args=(Xtr, Ztr[:, j]), jac=True,
+                                          method="L-BFGS-B", bounds=list(zip(lo, hi)),
+                                          options=dict(maxiter=maxiter, ftol=1e-8))
+                    th = np.exp(r.x if np.isfinite(r.fun) else t0)
+                    outs.append(_factorable(GPOutput(float(th[0]), th[1:-1].copy(), float(th[-1])), Xtr))
+                mz, sz = GPTwin(Xtr, Ztr, outs).predict(self.Xs[test])
+                Zcv[test] = (self.Z[test] - mz) / np.maximum(sz, 1e-300)
+        q = np.quantile(np.abs(Zcv), CV_LEVEL, axis=0)
+        self.std_scale = np.maximum(1.0, q / stats.norm.ppf(0.5 + CV_LEVEL / 2))
+        self.calibration = "cv"
+        if m > 1:
+            self.error_correlation = _nearest_correlation(np.corrcoef((Zcv / self.std_scale).T))
+        return Zcv
 
     # ----------------------------------------------------------------- fitting
     @classmethod
@@ -174,18 +222,28 @@ class GPTwin:
                 starts.append(np.concatenate([rng.uniform(np.log(0.3), np.log(3.0), 1),
                                               rng.uniform(np.log(0.5 * root_d), np.log(4.0 * root_d), d),
                                               rng.uniform(np.log(1e-3), np.log(0.3), 1)]))
-            best = None
+            # screen every start for a few iterations, then polish the best one (the starts
+            # nearly always reach the same optimum: docs/twin.md 3)
+            opts = dict(ftol=1e-8)
+            screened = []
             for t0 in starts:
-                t0 = np.clip(t0, lo, hi)
-                r = optimize.minimize(neg_log_marginal_likelihood, t0, args=(Xs, Z[:, j]), jac=True,
+                r = optimize.minimize(neg_log_marginal_likelihood, np.clip(t0, lo, hi), args=(Xs, Z[:, j]),
+                                      jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi)),
+                                      options=dict(opts, maxiter=min(bnd.screen_iter, bnd.maxiter)))
+                if np.isfinite(r.fun):
+                    screened.append(r)
+            best = min(screened, key=lambda r: r.fun) if screened else None
+            if best is not None and not best.success and bnd.maxiter > bnd.screen_iter:
+                r = optimize.minimize(neg_log_marginal_likelihood, best.x, args=(Xs, Z[:, j]), jac=True,
                                       method="L-BFGS-B", bounds=list(zip(lo, hi)),
-                                      options=dict(maxiter=bnd.maxiter, ftol=1e-8))
-                if np.isfinite(r.fun) and (best is None or r.fun < best.fun):
+                                      options=dict(opts, maxiter=bnd.maxiter - bnd.screen_iter))
+                if np.isfinite(r.fun) and r.fun <= best.fun:
                     best = r
             if best is None:
                 raise InputError(f"gp output {j}", "no finite likelihood", "training data a GP can fit")
             th = np.exp(best.x)
-            outs.append(GPOutput(signal_var=float(th[0]), length_scales=th[1:-1].copy(), noise_var=float(th[-1])))
+            outs.append(_factorable(GPOutput(signal_var=float(th[0]), length_scales=th[1:-1].copy(),
+                                             noise_var=float(th[-1])), Xs))
         return outs
 
     def _factor(self, o: GPOutput, z: np.ndarray) -> None:
@@ -223,13 +281,16 @@ class GPTwin:
                 mean[s:s + chunk, j] = Ks @ o.weights
                 V = Ks @ o.chol_inv.T          # rows: (L^-1 k*)^T; one matrix product, no per-call copy
                 var[s:s + chunk, j] = o.signal_var - np.einsum("ij,ij->i", V, V) + o.noise_var
-        return mean, np.sqrt(np.maximum(var, 0.0))
+        return mean, np.sqrt(np.maximum(var, 0.0)) * self.std_scale
 
     # ----------------------------------------------------------------- arrays for model files
     def to_arrays(self) -> dict[str, np.ndarray]:
-        return {"gp_signal_var": np.array([o.signal_var for o in self.outputs]),
-                "gp_length_scales": np.stack([o.length_scales for o in self.outputs]),
-                "gp_noise_var": np.array([o.noise_var for o in self.outputs])}
+        a = {"gp_signal_var": np.array([o.signal_var for o in self.outputs]),
+             "gp_length_scales": np.stack([o.length_scales for o in self.outputs]),
+             "gp_noise_var": np.array([o.noise_var for o in self.outputs])}
+        if self.calibration == "cv":
+            a.update(gp_std_scale=self.std_scale.copy(), gp_error_correlation=self.error_correlation.copy())
+        return a
 
     @classmethod
     def from_arrays(cls, Xs: np.ndarray, Z: np.ndarray, a: dict[str, np.ndarray]) -> "GPTwin":
@@ -241,7 +302,34 @@ class GPTwin:
                 raise InputError(f"model arrays {name}", f"shape {arr.shape}", f"shape {shape}")
             if not np.all(np.isfinite(arr) & (arr > 0.0)):
                 raise InputError(f"model arrays {name}", "non-positive or non-finite values", "positive finite numbers")
-        return cls(Xs, Z, [GPOutput(float(sv[j]), ls[j].copy(), float(nv[j])) for j in range(m)])
+        scale = corr = None
+        if "gp_std_scale" in a or "gp_error_correlation" in a:
+            if not ("gp_std_scale" in a and "gp_error_correlation" in a):
+                raise InputError("model arrays gp_std_scale / gp_error_correlation", "only one present",
+                                 "both (a cross-validated GP calibration) or neither")
+            scale, corr = np.asarray(a["gp_std_scale"], float), np.asarray(a["gp_error_correlation"], float)
+            if scale.shape != (m,) or not np.all(np.isfinite(scale) & (scale >= 1.0)):
+                raise InputError("model arrays gp_std_scale", f"shape {scale.shape}",
+                                 f"shape ({m},), finite values >= 1")
+            if (corr.shape != (m, m) or not np.all(np.isfinite(corr)) or not np.allclose(corr, corr.T)
+                    or not np.allclose(np.diag(corr), 1.0) or np.linalg.eigvalsh(corr).min() <= 0.0):
+                raise InputError("model arrays gp_error_correlation", f"shape {corr.shape}",
+                                 f"a ({m}, {m}) symmetric positive definite correlation matrix")
+        return cls(Xs, Z, [GPOutput(float(sv[j]), ls[j].copy(), float(nv[j])) for j in range(m)], scale, corr)
+
+
+def _factorable(o: GPOutput, Xs: np.ndarray, tries: int = 8) -> GPOutput:
+    """``o``, with its noise variance raised tenfold until K + sn^2 I factorises (a fit at the noise
+    floor on near-duplicate inputs can sit on the edge of positive definiteness)."""
+    for _ in range(tries):
+        K = o.kernel(Xs, Xs)
+        K[np.diag_indices_from(K)] += o.noise_var
+        try:
+            linalg.cholesky(K, lower=True, check_finite=False)
+            return o
+        except linalg.LinAlgError:
+            o = dataclasses.replace(o, noise_var=10.0 * o.noise_var)
+    raise InputError("gp noise_var", o.noise_var, "a value that keeps the GP covariance positive definite")
 
 
 def _nearest_correlation(R: np.ndarray, floor: float = 1e-6) -> np.ndarray:

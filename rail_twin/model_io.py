@@ -25,6 +25,7 @@ import numpy as np
 from rail_core.errors import InputError
 
 from .features import INPUTS, N_INPUTS, N_OUTPUTS, OUTPUTS
+from .gp import CALIBRATIONS
 from .kernels import CONVENTIONS
 from .lssvm import LSSVMRegressor
 from .standardise import Standardiser
@@ -81,7 +82,8 @@ def save_model(twin: Twin, path: str | Path) -> Path:
             "kernel": {"type": "rbf", "convention": e.kernel_convention},
             "lssvm": {"gamma": e.gamma_.tolist(), "sig2": e.sig2_.tolist(),
                       "loo_mse_standardised": e.loo_mse_.tolist() if hasattr(e, "loo_mse_") else None},
-            "gp": {"present": twin.has_gp, "n_draws": twin.n_draws, "draw_seed": twin.draw_seed},
+            "gp": {"present": twin.has_gp, "n_draws": twin.n_draws, "draw_seed": twin.draw_seed,
+                   "variance_calibration": twin.gp_calibration},
             "training_ranges": {f.name: [float(lo), float(hi)]
                                 for f, lo, hi in zip(INPUTS, twin.train_min, twin.train_max)},
             "provenance": {**twin.provenance, "software": _software()},
@@ -187,6 +189,14 @@ def load_model(path: str | Path | None = None) -> Twin:
             if a[k].shape != shape:
                 raise InputError(f"{NPZ_NAME}:{k}", f"shape {a[k].shape}", f"shape {shape}")
         gp_arrays = {k: a[k] for k in keys}
+        cal = gp_meta.get("variance_calibration", "none")   # models written before the CV calibration: none
+        if cal not in CALIBRATIONS:
+            raise InputError(f"{JSON_NAME}.gp.variance_calibration", cal, f"one of {list(CALIBRATIONS)}")
+        if cal == "cv":
+            for k in ("gp_std_scale", "gp_error_correlation"):
+                if k not in a:
+                    raise InputError(f"{NPZ_NAME}:{k}", None, "present (the model says its GP is calibrated)")
+                gp_arrays[k] = a[k]
     twin = Twin(est, a["X_train"], a["Y_train"], gp_arrays, meta.get("provenance"),
                 n_draws=gp_meta.get("n_draws"), draw_seed=int(gp_meta.get("draw_seed", 0)))
     twin.metadata = meta

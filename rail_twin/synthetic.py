@@ -97,34 +97,40 @@ def synthetic_dataset(n: int, seed: int = 0, noise: bool = True) -> tuple[np.nda
     return X, Y
 
 
-def write_campaign_dataset(directory, n: int, seed: int = 0, name: str = "synthetic") -> None:
-    """Write the synthetic world as a campaign dataset (one Parquet part per sample).
+def write_campaign_dataset(directory, n: int, seed: int = 0, name: str = "synthetic",
+                           mb_status: dict[int, str] | None = None) -> None:
+    """Write the synthetic world as a campaign directory through rail_campaign's writer.
 
-    Uses rail_campaign's full schema when that package is importable, else only the
-    columns the twin reads (sample_id, index, valid, mb_status, inputs, MB targets).
+    ``_campaign/meta.json`` and ``spec.yaml`` by ``rail_campaign.dataset.prepare_dir`` (a spec
+    named ``name`` with ``n`` samples and ``seed``: its fingerprint, the git commit of this
+    tree), then one part per sample by ``write_part`` (the full campaign schema).
+    ``mb_status`` maps sample indexes to another MB status (e.g. a flange climb
+    "diverged: a wheel left the contact tables ..."): those rows get no MB indexes.
     """
     from pathlib import Path
 
-    import pyarrow as pa
-    import pyarrow.parquet as pq
+    from rail_campaign.dataset import prepare_dir, write_part
+    from rail_campaign.schema import empty_row
+    from rail_campaign.spec import parse_spec
 
     from .dataset import input_columns, target_columns
     from .features import ratios
 
     X, Y = synthetic_dataset(n, seed)
     R = ratios(Y, X)
-    try:
-        from rail_campaign.schema import SCHEMA, empty_row
-    except ImportError:   # pragma: no cover - depends on the tree
-        SCHEMA, empty_row = None, dict
     d = Path(directory)
-    d.mkdir(parents=True, exist_ok=True)
+    spec = parse_spec({"name": name, "samples": n, "seed": seed, "regime": "P", "stages": ["ltd", "mb"],
+                       "description": "synthetic world of rail_twin.synthetic (not physics)"})
+    meta = prepare_dir(d, spec)
     for i in range(n):
         row = empty_row()
+        status = (mb_status or {}).get(i, "ok (stopped)")
         row.update({"sample_id": f"{name}-P-{i:04d}", "index": i, "campaign": name, "status": "ok",
-                    "valid": True, "mb_status": "ok", "mb_df_n": R[i, 0], "mb_df_ph": R[i, 1],
-                    "mb_df_en": R[i, 2], "mb_en_derailed": bool(R[i, 2] > 1.0)})
+                    "spec_fingerprint": meta["fingerprint"], "valid": True, "mb_status": status,
+                    "regime": "P", "wagon_source": "random"})
         row.update({c: float(v) for c, v in zip(input_columns(), X[i])})
-        row.update({c: float(v) for c, v in zip(target_columns(), Y[i])})
-        table = pa.Table.from_pylist([row], schema=SCHEMA) if SCHEMA is not None else pa.Table.from_pylist([row])
-        pq.write_table(table, d / f"{row['sample_id']}.parquet")
+        if status.startswith("ok"):
+            row.update({"mb_df_n": R[i, 0], "mb_df_ph": R[i, 1], "mb_df_en": R[i, 2],
+                        "mb_en_derailed": bool(R[i, 2] > 1.0)})
+            row.update({c: float(v) for c, v in zip(target_columns(), Y[i])})
+        write_part(d, row)

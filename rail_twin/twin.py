@@ -96,6 +96,9 @@ class Twin:
             # LS-SVM width as the first isotropic GP length scale: exp(-c d^2) = exp(-d^2 / (2 l^2))
             l0 = np.sqrt(0.5 / kernel_factor(est.sig2_, kernel_convention))
             g = GPTwin.fit(est.X_fit_, est.y_std_.transform(Y), seed=seed, n_restarts=gp_restarts, init_length=l0)
+            folds = int(gp_params()["cv_folds"])
+            if folds >= 2 and len(X) >= 2 * folds:
+                g.calibrate_cv(n_folds=folds, seed=seed, maxiter=int(gp_params()["cv_maxiter"]))
             gp_arrays = g.to_arrays()
         prov = dict(provenance or {})
         prov.setdefault("seed", int(seed))
@@ -142,6 +145,15 @@ class Twin:
         return (X < self.train_min) | (X > self.train_max)
 
     # ------------------------------------------------------------------ probabilistic twin
+    @property
+    def gp_calibration(self) -> str:
+        """``"cv"`` (cross-validated predictive std and error correlation), ``"none"``, or ``"no GP"``."""
+        if not self.has_gp:
+            return "no GP"
+        if self._gp is not None:
+            return self._gp.calibration
+        return "cv" if "gp_std_scale" in (self._gp_arrays or {}) else "none"
+
     @property
     def has_gp(self) -> bool:
         return self._gp_arrays is not None

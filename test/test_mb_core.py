@@ -151,3 +151,20 @@ def test_running_off_the_track_table_stops(contact):
     sim = Simulation(m, tr, initial_state(m, tr, -120.0, 10.0), Drive.constant(m, v_target=10.0))
     with pytest.raises(MBDivergence, match="tabulated track"):
         sim.run(2.0)
+
+
+def test_chunked_stepping_equals_one_call(contact):
+    """The kernel keeps no state outside TrioState (its scratch arrays are rebuilt per call): a
+    run in 0.02 s chunks gives bit-identical records, and so the same DF_EN, as one call."""
+    m = build_model([EMPTY], contact=contact)
+    lay = TrackLayout.from_radius(190.0)
+    tr = build_track(lay, -50.0, lay.clothoid_end_m + 200.0, defect=False)
+    out = []
+    for chunk in (0.4, 0.02):
+        sim = Simulation(m, tr, initial_state(m, tr, lay.clothoid_end_m + 40.0, 6.0), Drive.constant(m, v_target=6.0))
+        sim.settle(0.2)
+        out.append(sim.run(0.4, chunk=chunk))
+    a, b = out
+    assert a.ws.shape == b.ws.shape
+    assert np.array_equal(a.ws, b.ws) and np.array_equal(a.wagon, b.wagon)
+    assert a.en_indexes(0)[1].df_en == b.en_indexes(0)[1].df_en

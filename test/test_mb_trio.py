@@ -121,3 +121,23 @@ def test_ltd_inputs_pick_the_trio_columns():
     assert li.position[0].tolist() == [19.0, 20.0, 21.0]   # vehicles 20, 21, 22
     assert li.f_front[0] == 180.0                           # coupling 19 joins vehicles 19 and 20
     assert li.f_rear[0] == 210.0                            # coupling 22 joins vehicles 22 and 23
+
+
+def test_mb_plcf_refuses_two_axle_wagons():
+    from rail_core.errors import InputError
+    from rail_core.scenario import WagonSpec
+    from rail_mb.trio.scurve import plcf_at_df_en_1
+
+    with pytest.raises(InputError, match="wagon_type"):
+        plcf_at_df_en_1(WagonSpec(9.0, 2.2, 22.0, 0.0), 190.0, "two_axle")
+
+
+@pytest.mark.slow
+def test_mb_plcf_of_a_loaded_wagon_exceeds_the_empty_one():
+    """The mb PLCF option (S-curve force at DF_EN = 1): more payload, more permissible force."""
+    from rail_core.scenario import WagonSpec
+    from rail_mb.trio.scurve import plcf_at_df_en_1
+
+    empty = plcf_at_df_en_1(WagonSpec(9.0, 2.2, 22.0, 0.0), 190.0, f_max_kN=700.0)
+    half = plcf_at_df_en_1(WagonSpec(9.0, 2.2, 22.0, 20.0), 190.0, f_max_kN=700.0)
+    assert 100e3 < empty < half

@@ -202,3 +202,21 @@ def test_ltd_node_params_yaml_is_checked_at_start_and_on_set(ros_node, text: str
         assert node.get_parameter("params_yaml").value == good
     finally:
         node.destroy_node()
+
+
+def test_assess_bag_judges_a_campaign_bag_run_by_run(campaign) -> None:
+    """Offline, a bag of several runs gets one verdict per run, each on its own complete counts."""
+    from rail_ros.bag_assess import assess_bag
+
+    res = campaign["res"]
+    rep = assess_bag(res.bag)
+    runs = {r["run_id"]: r for r in rep["runs"]}
+    assert len(runs) == 2 and rep["complete"] and rep["input_errors"] == []
+    for run_id, v in runs.items():
+        assert v["level"] is not None and v["counts"]
+        for topic, c in v["counts"].items():            # no sample of one run counted for another
+            assert c["received"] == c["announced"], (run_id, topic, c)
+        assert v["counts"]["/ltd/couplings"]["received"] > 50 and v["counts"]["/clock"]["received"] > 50
+    assert rep["verdict"]["run_id"] in runs
+    one = assess_bag(res.bag, run_id=next(iter(runs)))  # --run-id: that run only
+    assert one["runs"] == [] and one["verdict"]["run_id"] == next(iter(runs))

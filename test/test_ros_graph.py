@@ -1,8 +1,10 @@
 """The whole graph across processes: counts, verdicts live = offline = library, run ids, two graphs at
 once, 10 and 80 wagons, replay at rates 1-20, truncated bags, and the runner's signal handling.
 
-Every test (and module fixture) has a ROS domain of its own with localhost discovery; every wait
-is bounded and waits on a condition.
+The graphs here are the LTD side (``mb=False``, ``--no-mb``: the MB window adds half a minute per
+run); mb_node in the graph is test_ros_mb.py. The committed bag holds the MB run as well. Every
+test (and module fixture) has a ROS domain of its own with localhost discovery; every wait is
+bounded and waits on a condition.
 """
 from __future__ import annotations
 
@@ -69,7 +71,7 @@ def library():
 def graph_run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("graph")
     with allocated_domain():
-        res = run_graph(REF, tmp / "bag", output_rate_hz=RATE, log_dir=tmp / "logs")
+        res = run_graph(REF, tmp / "bag", output_rate_hz=RATE, log_dir=tmp / "logs", mb=False, twin=False)
     assert res.status == "verdict", (res.detail, {k: v.read_text()[-3000:] for k, v in res.logs.items()})
     return res
 
@@ -121,7 +123,7 @@ def test_assess_bag_offline_equals_live(graph_run, library) -> None:
 
 
 # ----------------------------------------------------------------------------- replay
-@pytest.mark.parametrize("rate", [1, 20])
+@pytest.mark.parametrize("rate", [5, 20])
 def test_replay_committed_bag_into_fresh_assess_node(tmp_path: Path, ros_domain, rate: int) -> None:
     assert (COMMITTED_BAG / "metadata.yaml").is_file(), "the committed reference bag is missing"
     recorded = assess_bag(COMMITTED_BAG)
@@ -141,10 +143,14 @@ def test_replay_committed_bag_into_fresh_assess_node(tmp_path: Path, ros_domain,
     rule = v["rules"][f"assess_node: {IRS}"]["values"]
     assert rule == recorded["verdict"]["rules"][IRS]["values"]          # streamed peaks included
     assert v["stamp_ns"] == recorded["verdict"]["stamp_ns"] and v["level"] == recorded["verdict"]["level"]
-    n = recorded["message_counts"]["/ltd/couplings"]
-    assert v["counts"] == {t: {"announced": n, "received": n} for t in STREAMS}
+    for name in (f"EN 14363 {k} (mb)" for k in ("DF_N", "DF_Ph", "DF_EN")):   # the bag holds the MB run too
+        assert v["rules"][f"assess_node: {name}"]["values"] == recorded["verdict"]["rules"][name]["values"]
+    n, n_mb = recorded["message_counts"]["/ltd/couplings"], recorded["message_counts"]["/mb/wheel_forces"]
+    assert v["counts"] == {**{t: {"announced": n, "received": n} for t in STREAMS},
+                           "/mb/wheel_forces": {"announced": n_mb, "received": n_mb}} and n_mb > 0
     rerec = recorded_counts(tmp_path / "rerecord")
-    assert {t: rerec.get(t) for t in STREAMS} == {t: recorded["message_counts"][t] for t in STREAMS}
+    streams = (*STREAMS, "/mb/wheel_forces", "/mb/summary")
+    assert {t: rerec.get(t) for t in streams} == {t: recorded["message_counts"][t] for t in streams}
 
 
 def test_replay_of_a_truncated_bag_plays_what_is_there_and_exits_1(tmp_path: Path, ros_domain) -> None:
@@ -172,7 +178,7 @@ def test_two_graphs_in_one_domain_give_two_separate_correct_bags(tmp_path: Path,
 
     def one(name: str) -> None:
         results[name] = run_graph(scen[name], tmp_path / f"bag_{name}", output_rate_hz=RATE,
-                                  log_dir=tmp_path / f"logs_{name}")
+                                  log_dir=tmp_path / f"logs_{name}", mb=False, twin=False)
 
     threads = [threading.Thread(target=one, args=(k,)) for k in scen]
     for t in threads:
@@ -201,7 +207,7 @@ def test_wagon_counts_through_the_graph(tmp_path: Path, ros_domain, monkeypatch,
     op = {} if n_wagons < 50 else {"initial_position_m": -1379.0}     # about where the solver puts it
     path = _scenario_file(tmp_path, f"w{n_wagons}", n_wagons, first, **op)
     monkeypatch.chdir(tmp_path)                          # no --bag: under out/ of the working directory
-    res = run_graph(path, None, output_rate_hz=rate, log_dir=tmp_path / "logs")
+    res = run_graph(path, None, output_rate_hz=rate, log_dir=tmp_path / "logs", mb=False, twin=False)
     assert res.status == "verdict", (res.detail, {k: v.read_text()[-3000:] for k, v in res.logs.items()})
     assert res.bag == Path("out") / "bags" / res.run_id and is_complete(tmp_path / res.bag)
     sc = Scenario.load(path)
@@ -221,7 +227,8 @@ def test_wagon_counts_through_the_graph(tmp_path: Path, ros_domain, monkeypatch,
 def _graph_cli(tmp: Path) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "rail_cli", "graph", "--scenario", str(REF), "--bag",
                              str(tmp / "bag"), "--rate", str(RATE), "--realtime-factor", "10", "--logs",
-                             str(tmp / "logs"), "--timeout", "300", "--quiet"], env=ros_env(), stdout=subprocess.PIPE,
+                             str(tmp / "logs"), "--timeout", "300", "--quiet", "--no-mb", "--no-twin"], env=ros_env(),
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
 
 

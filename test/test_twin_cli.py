@@ -107,5 +107,5 @@ def test_rows_without_mb_results_are_skipped(tmp_path):
     t = t.set_column(t.schema.get_field_index("mb_yq_2L"), "mb_yq_2L", pa.array([None], pa.float64()))
     pq.write_table(t, part)
     data = read_campaign(tmp_path / "d")
-    assert len(data.X) == 10 and data.skipped == {"mb_status not ok": 1, "missing MB target": 1}
+    assert len(data.X) == 10 and data.skipped == {"MB not run": 1, "missing MB target": 1}
     assert "synthetic-P-0003" not in data.sample_ids and np.all(np.isfinite(data.Y))

@@ -154,3 +154,60 @@ def test_fit_escapes_the_all_noise_optimum_from_a_wide_start():
     o = g.outputs[0]
     assert o.noise_var < 0.05          # true noise variance 0.01 of a unit-variance output
     assert o.length_scales[:2].max() < 10.0 < o.length_scales[2:].min()   # ARD finds the two inputs
+
+
+def test_screened_fit_reaches_the_optimum_of_full_runs_from_every_start():
+    """Screening the starts and polishing the best one finds the likelihood of running all to the end."""
+    import dataclasses
+
+    from rail_twin.gp import GPBounds, neg_log_marginal_likelihood
+
+    rng = np.random.default_rng(7)
+    X = rng.normal(size=(90, 5))
+    Z = np.stack([np.sin(X[:, 0]) + 0.3 * X[:, 1], np.tanh(X[:, 2] * X[:, 3]), X[:, 4] ** 2], axis=1)
+    Z = (Z - Z.mean(0)) / Z.std(0) + 0.1 * rng.normal(size=Z.shape)
+    bnd = GPBounds.from_file()
+    full = dataclasses.replace(bnd, screen_iter=bnd.maxiter)       # every start to convergence
+    a = GPTwin.fit(X, Z, seed=3, n_restarts=1, bounds=bnd)
+    b = GPTwin.fit(X, Z, seed=3, n_restarts=1, bounds=full)
+    for j, (oa, ob) in enumerate(zip(a.outputs, b.outputs)):
+        ta = np.log(np.r_[oa.signal_var, oa.length_scales, oa.noise_var])
+        tb = np.log(np.r_[ob.signal_var, ob.length_scales, ob.noise_var])
+        fa, fb = neg_log_marginal_likelihood(ta, X, Z[:, j])[0], neg_log_marginal_likelihood(tb, X, Z[:, j])[0]
+        assert fa <= fb + 1e-3 * abs(fb), j
+
+
+def test_cross_validated_calibration_widens_overconfident_intervals():
+    """A deterministic, kinked output on few samples: ML-II interpolates (noise at its floor) and the
+    intervals are too narrow on new points; the CV scale brings the held-out coverage near nominal."""
+    rng = np.random.default_rng(9)
+    f = lambda A: np.abs(A[:, 0] - 0.2) + np.maximum(0.0, A[:, 1]) * np.sign(A[:, 2]) + 0.3 * A[:, 3]  # noqa: E731
+    X, Xt = rng.normal(size=(40, 6)), rng.normal(size=(2000, 6))
+    z, zt = f(X), f(Xt)
+    mu, sd = z.mean(), z.std()
+    z, zt = (z - mu) / sd, (zt - mu) / sd
+    g = GPTwin.fit(X, z, seed=1, n_restarts=0)
+    m0, s0 = g.predict(Xt)
+    inside = lambda m, s: float(np.mean(np.abs(zt - m[:, 0]) <= 1.645 * s[:, 0]))  # noqa: E731
+    before = inside(m0, s0)
+    zcv = g.calibrate_cv(n_folds=5, seed=0)
+    m1, s1 = g.predict(Xt)
+    after = inside(m1, s1)
+    np.testing.assert_array_equal(m1, m0)                    # the mean is untouched
+    z90 = stats.norm.ppf(0.95)
+    assert g.calibration == "cv" and g.std_scale[0] == pytest.approx(max(1.0, np.quantile(np.abs(zcv), 0.9) / z90))
+    assert np.mean(np.abs(zcv[:, 0]) <= z90 * g.std_scale[0]) >= 0.9 - 1e-12    # covers 90 % of the CV residuals
+    assert g.std_scale[0] > 1.2 and before < 0.8
+    assert abs(after - 0.9) < abs(before - 0.9) and after > 0.8
+
+
+def test_fit_on_duplicated_inputs_stays_factorable():
+    """Exact duplicate inputs with different outputs: the fitted covariance still factorises."""
+    rng = np.random.default_rng(11)
+    X = rng.normal(size=(30, 3))
+    X = np.concatenate([X, X[:10]])                       # 10 duplicated rows
+    z = np.sin(X[:, 0]) + 0.05 * rng.normal(size=len(X))
+    g = GPTwin.fit(X, (z - z.mean()) / z.std(), n_restarts=0)
+    g.calibrate_cv(n_folds=4, seed=1)
+    m, s = g.predict(X[:5])
+    assert np.all(np.isfinite(m)) and np.all(s > 0.0) and g.outputs[0].noise_var > 1e-6

@@ -102,6 +102,11 @@ def test_save_load_round_trip(tmp_path, twin, held_out):
     a, b = back.predict_distribution(X[:10]), twin.predict_distribution(X[:10])
     np.testing.assert_allclose(a.mean, b.mean, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(a.derail.p, b.derail.p, atol=0)
+    # the cross-validated calibration travels with the model
+    assert twin.gp_calibration == back.gp_calibration == meta["gp"]["variance_calibration"] == "cv"
+    np.testing.assert_array_equal(back.gp.std_scale, twin.gp.std_scale)
+    np.testing.assert_array_equal(back.gp.error_correlation, twin.gp.error_correlation)
+    np.testing.assert_allclose(a.std, b.std, rtol=1e-10)
     # overwriting an existing model directory is allowed and atomic
     save_model(back, path)
     assert sorted(p.name for p in path.iterdir()) == sorted([JSON_NAME, NPZ_NAME])
@@ -152,6 +157,27 @@ def test_bad_model_files(tmp_path, twin):
     meta["inputs"][0]["name"] = "tare_kg_v20"
     (path / JSON_NAME).write_text(json.dumps(meta))
     with pytest.raises(InputError, match="inputs"):
+        load_model(path)
+    # a calibration that would narrow the intervals, or a calibrated model without its arrays
+    for key, value in (("gp_std_scale", 0.5), ("gp_error_correlation", 2.0)):
+        path = save_model(twin, tmp_path / f"m_{key}")
+        with np.load(path / NPZ_NAME) as z:
+            a = {k: z[k] for k in z.files}
+        a[key] = np.full_like(a[key], value)
+        np.savez(path / NPZ_NAME, **a)
+        meta = json.loads((path / JSON_NAME).read_text())
+        meta["arrays"]["sha256"] = sha256_file(path / NPZ_NAME)
+        (path / JSON_NAME).write_text(json.dumps(meta))
+        with pytest.raises(InputError, match=key):
+            load_model(path).gp
+    path = save_model(twin, tmp_path / "m_nocal")
+    with np.load(path / NPZ_NAME) as z:
+        a = {k: z[k] for k in z.files if k != "gp_std_scale"}
+    np.savez(path / NPZ_NAME, **a)
+    meta = json.loads((path / JSON_NAME).read_text())
+    meta["arrays"]["sha256"] = sha256_file(path / NPZ_NAME)
+    (path / JSON_NAME).write_text(json.dumps(meta))
+    with pytest.raises(InputError, match="gp_std_scale"):
         load_model(path)
 
 

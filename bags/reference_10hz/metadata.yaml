@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - reference_10hz_0.mcap
   duration:
-    nanoseconds: 6307873077
+    nanoseconds: 47986295499
   starting_time:
-    nanoseconds_since_epoch: 1797435667155190077
-  message_count: 3747
+    nanoseconds_since_epoch: 1797446632718455354
+  message_count: 4463
   topics_with_message_count:
   - topic_metadata:
       name: /scenario
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id006
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 0
+    message_count: 714
   - topic_metadata:
       name: /mb/summary
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -134,7 +134,7 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id007
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 0
+    message_count: 1
   - topic_metadata:
       name: /twin/indexes
       type: sensor_msgs/msg/JointState
@@ -188,16 +188,16 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id010
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 1
+    message_count: 2
   compression_format: ''
   compression_mode: ''
   files:
   - path: reference_10hz_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797435667155190077
+      nanoseconds_since_epoch: 1797446632718455354
     duration:
-      nanoseconds: 6307873077
-    message_count: 3747
+      nanoseconds: 47986295499
+    message_count: 4463
   custom_data:
     recorder: rail_safety
   ros_distro: jazzy

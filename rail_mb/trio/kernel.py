@@ -174,7 +174,7 @@ def _spring2(delta, k1, k2, dknee):
 def forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, bu_i, bu, ws_body, panel,
            wagon_bodies, track, ts0, tds, Tr, Tl, grid, par, lnx, nus, coef, ht, hk, ha, hkap, nx, ny, bound,
            f_end, brake, v_target, speed_tau, omega_reg, resist, grade, cfac,
-           wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv,
+           wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, f_ws,
            Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout):
     """Generalised forces Qf (nb, 6), friction rates fdot, panel accelerations pacc (nws, 3),
     creep damping Dws (nws, 11: x, -, yaw, spin, x-spin coupling, lateral-vertical-roll block), track frames trk (nws, 4, 3: C, e_x, e_y, e_z)
@@ -382,7 +382,10 @@ def forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, 
             bdamp[c, si, 1] = (law_force(sb_, vb + ev, xs_b, fs_b, prm_b, 0)
                                - law_force(sb_, vb - ev, xs_b, fs_b, prm_b, 0)) / (2.0 * ev) + cfac * bufpar[BP_C]
             # spring reactions along the axes at the buffer bases (+x_a on a, -x_b on b); the
-            # contact force normal to each axis goes to the carbody at the head face (plunger guide)
+            # contact force normal to each axis goes to the carbody (plunger guide) on the force's
+            # own line of action: the normal of a spherical head passes through its centre, so it
+            # is applied at the sphere centre (la, lb along the axis), not at the head face, which
+            # would add a false yaw moment R_s x (normal-to-axis force) (docs/mb.md, Lateral balance)
             for k in range(3):
                 F[k] = fsa * Rm[ia, k, 0]
                 Fb[k] = -fsb * Rm[ib, k, 0]
@@ -391,8 +394,8 @@ def forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, 
             for k in range(3):
                 F[k] = -Fn * Hc[k] - fax_a * Rm[ia, k, 0]
                 Fb[k] = Fn * Hc[k] + fax_b * Rm[ib, k, 0]
-                La[k] -= Rm[ia, k, 0] * (bufpar[BP_P] - sa)
-                Lb[k] += Rm[ib, k, 0] * (bufpar[BP_P] - sb_)
+                La[k] -= Rm[ia, k, 0] * la
+                Lb[k] += Rm[ib, k, 0] * lb
             _apply(Qf, ax, ia, La, F, 1.0)
             _apply(Qf, ax, ib, Lb, Fb, 1.0)
             cpout[c, 1 + 4 * si] = Fn
@@ -470,13 +473,13 @@ def forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, 
         nout += wheelset_forces_kernel(st, Tr, Tl, grid, pari, lnx, nus, coef, ht, hk, ha, hkap, nx, ny, bound,
                                        patches, total)
         for k in range(3):
-            F[k] = Rt[k, 0] * total[0] + Rt[k, 1] * total[1] + Rt[k, 2] * total[2]
+            # contact force plus the external force on the wheelset (f_ws, track axes)
+            F[k] = (Rt[k, 0] * (total[0] + f_ws[j, 0]) + Rt[k, 1] * (total[1] + f_ws[j, 1])
+                    + Rt[k, 2] * (total[2] + f_ws[j, 2]))
             M[k] = Rt[k, 0] * total[3] + Rt[k, 1] * total[4] + Rt[k, 2] * total[5]
         for k in range(3):
             Qf[i, k] += F[k]
         _apply_moment(Qf, ax, i, M, 1.0)
-        # brake torque opposing the spin, regularised at standstill
-        Qf[i, 4] -= brake[j] * par[0] * math.tanh(v[i, 4] / omega_reg)
         # track panel (lateral, vertical, roll in the track frame)
         mroll = -(total[3] + y_rel * total[2] - (z_rel - par[0]) * total[1])
         pacc[j, 0] = (-total[1] - panel[2] * pq[j, 0] - panel[5] * pv[j, 0]) / panel[0]
@@ -532,6 +535,12 @@ def forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, 
                 Dws[j, 10] += c2 * g2 * g2
         Dws[j, 0] = cx
         Dws[j, 1] = 0.0
+        # brake torque opposing the spin, regularised at standstill. The LTD's brake force is a
+        # retarding force at the rails, so the torque is that force times the wheelset's rolling
+        # radius: the radius of its patches weighted by their longitudinal creep stiffness
+        # G a b c11 (a braking increment of the spin shares out in that proportion)
+        r_brake = cxs / cx if cx > 0.0 else par[0]
+        Qf[i, 4] -= brake[j] * r_brake * math.tanh(v[i, 4] / omega_reg)
         Dws[j, 2] = cyaw
         Dws[j, 3] = cspin
         Dws[j, 4] = cxs
@@ -581,32 +590,29 @@ def forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, 
 
 
 @njit(cache=True)
+def scratch(nb, nws, nfr, ncp):
+    """Work arrays of :func:`forces` (its outputs after ``f_ws``), in its argument order:
+    Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout."""
+    return (np.zeros((nb, 6)), np.zeros(nfr), np.zeros((nws, 3)), np.zeros((nws, N_DWS)), np.zeros((nb, 3, 3)),
+            np.zeros((nb, 2, 3)), np.zeros((nb, 3)), np.zeros((nws, 4, 3)),
+            np.zeros((2, MAX_PATCHES, N_PATCH_FIELDS)), np.zeros(6), np.zeros((nws, REC_WS)),
+            np.zeros((ncp, 2, 2)), np.zeros((ncp, 2, 2)), np.zeros((ncp, 2, 2)), np.zeros((max(ncp, 1), REC_CP)))
+
+
+@njit(cache=True)
 def advance(n, t, q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, bu_i, bu, ws_body,
             panel, wagon_bodies, track, ts0, tds, Tr, Tl, grid, par, lnx, nus, coef, ht, hk, ha, hkap, nx, ny,
             bound, f_end, brake, v_target, speed_tau, omega_reg, resist, grade, dt, record_every, rec,
-            v_stop, cfac, wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv):
+            v_stop, cfac, wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, f_ws):
     """Advance up to ``n`` steps of ``dt`` from time t[0] (updated); every ``record_every`` steps
     a row of ``rec`` is written. ``cfac`` multiplies the viscous damping of the suspension
     elements (1 in a run; > 1 while settling). Returns (status, steps done, rows written)."""
     nb = q.shape[0]
     nws = ws_body.shape[0]
     nfr = fr.shape[0]
-    Qf = np.zeros((nb, 6))
-    fdot = np.zeros(nfr)
-    pacc = np.zeros((nws, 3))
-    Dws = np.zeros((nws, N_DWS))
-    Rm = np.zeros((nb, 3, 3))
-    ax = np.zeros((nb, 2, 3))
-    om = np.zeros((nb, 3))
-    trk = np.zeros((nws, 4, 3))
-    patches = np.zeros((2, MAX_PATCHES, N_PATCH_FIELDS))
-    total = np.zeros(6)
-    wsout = np.zeros((nws, REC_WS))
     ncp = cp_i.shape[0]
-    bacc = np.zeros((ncp, 2, 2))
-    bstiff = np.zeros((ncp, 2, 2))
-    bdamp = np.zeros((ncp, 2, 2))
-    cpout = np.zeros((max(ncp, 1), REC_CP))
+    Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout = scratch(
+        nb, nws, nfr, ncp)
     isws = np.zeros(nb, dtype=np.bool_)
     for j in range(nws):
         isws[ws_body[j]] = True
@@ -616,7 +622,7 @@ def advance(n, t, q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_
         nout = forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, bu_i, bu, ws_body,
                       panel, wagon_bodies, track, ts0, tds, Tr, Tl, grid, par, lnx, nus, coef, ht, hk, ha, hkap,
                       nx, ny, bound, f_end, brake, v_target, speed_tau, omega_reg, resist, grade, cfac,
-                      wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv,
+                      wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, f_ws,
                       Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout)
         if nout >= 1000:
             return ST_TRACK_END, step, nrec
@@ -742,27 +748,13 @@ def advance(n, t, q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_
 def forces_loop(n, t, q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, bu_i, bu, ws_body,
                 panel, wagon_bodies, track, ts0, tds, Tr, Tl, grid, par, lnx, nus, coef, ht, hk, ha, hkap, nx, ny,
                 bound, f_end, brake, v_target, speed_tau, omega_reg, resist, grade, dt, record_every, rec,
-                v_stop, cfac, wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, contact_only):
+                v_stop, cfac, wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, f_ws, contact_only):
     """Benchmark helper: ``n`` force evaluations at the given state (arguments of :func:`advance`);
     with ``contact_only`` just the wheel-rail contact of every wheelset at its current pose."""
     nb = q.shape[0]
     nws = ws_body.shape[0]
-    Qf = np.zeros((nb, 6))
-    fdot = np.zeros(fr.shape[0])
-    pacc = np.zeros((nws, 3))
-    Dws = np.zeros((nws, N_DWS))
-    Rm = np.zeros((nb, 3, 3))
-    ax = np.zeros((nb, 2, 3))
-    om = np.zeros((nb, 3))
-    trk = np.zeros((nws, 4, 3))
-    patches = np.zeros((2, MAX_PATCHES, N_PATCH_FIELDS))
-    total = np.zeros(6)
-    wsout = np.zeros((nws, REC_WS))
-    ncp = cp_i.shape[0]
-    bacc = np.zeros((ncp, 2, 2))
-    bstiff = np.zeros((ncp, 2, 2))
-    bdamp = np.zeros((ncp, 2, 2))
-    cpout = np.zeros((max(ncp, 1), REC_CP))
+    Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout = scratch(
+        nb, nws, fr.shape[0], cp_i.shape[0])
     states = np.zeros((nws, 10))
     acc = 0.0
     if contact_only:
@@ -770,7 +762,7 @@ def forces_loop(n, t, q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw,
         forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, bu_i, bu, ws_body,
                panel, wagon_bodies, track, ts0, tds, Tr, Tl, grid, par, lnx, nus, coef, ht, hk, ha, hkap,
                nx, ny, bound, f_end, brake, v_target, speed_tau, omega_reg, resist, grade, cfac,
-               wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv,
+               wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, f_ws,
                Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout)
         for j in range(nws):
             i = ws_body[j]
@@ -789,7 +781,7 @@ def forces_loop(n, t, q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw,
         forces(q, v, fr, pq, pv, s_ws, kind, inertia, ab_i, ab, bw_i, bw, sb_i, sb, bu_i, bu, ws_body,
                panel, wagon_bodies, track, ts0, tds, Tr, Tl, grid, par, lnx, nus, coef, ht, hk, ha, hkap,
                nx, ny, bound, f_end, brake, v_target, speed_tau, omega_reg, resist, grade, cfac,
-               wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv,
+               wg, cp_i, cp, bufpar, xs_b, fs_b, prm_b, xs_d, fs_d, prm_d, bq, bv, f_ws,
                Qf, fdot, pacc, Dws, Rm, ax, om, trk, patches, total, wsout, bacc, bstiff, bdamp, cpout)
         acc += Qf[0, 0]
     return acc

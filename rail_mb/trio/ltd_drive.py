@@ -133,7 +133,7 @@ def run_window(scenario: Scenario, ltd: LTDInputs, model: TrioModel | None = Non
     s_front = float(ltd.position[k0, 0])
     s_lo = float(ltd.position[k0, 2]) - v0 * t_settle - 60.0
     s_hi = float(ltd.position[-1, 0]) + 60.0
-    track = build_track(lay, s_lo, s_hi)
+    track = build_track(lay, s_lo, s_hi, params=model.params.get("track_mb"))
     st = initial_state(model, track, s_front - v0 * t_settle, v0)
     sp0, br0, ff0, fr0 = ltd.at(t0)
     fe0 = np.zeros((3, 2))

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -106,6 +106,7 @@ class TrioModel:
     v_stop: float
     brake_omega_reg: float
     speed_tau: float
+    params: Mapping[str, Any] = dataclasses.field(default_factory=dict)   # 'y25', 'trio', 'track_mb' Params
 
     @property
     def n_couplings(self) -> int:
@@ -128,9 +129,24 @@ class TrioModel:
         return float(self.inertia[:, 0].sum())
 
 
-def wagon_geometry(spec: WagonSpec, where: str = "wagon") -> WagonGeometry:
+PARAM_FILES = ("y25", "trio", "track_mb")
+
+
+def model_params(overrides: Mapping[str, Mapping[str, Any]] | None = None) -> dict[str, Any]:
+    """The MB data files as Params, with ``overrides`` {file: {name: value in the file's unit}}
+    (file one of :data:`PARAM_FILES`; values checked against the files' hard limits)."""
+    base = {"y25": y25_params(), "trio": trio_params(), "track_mb": track_mb_params()}
+    ov = dict(overrides or {})
+    for k in ov:
+        if k not in base:
+            raise InputError(f"overrides.{k}", ov[k], f"one of {list(PARAM_FILES)}")
+    return {k: v.with_overrides(ov.get(k), where=f"overrides.{k}") for k, v in base.items()}
+
+
+def wagon_geometry(spec: WagonSpec, where: str = "wagon", params: Mapping[str, Any] | None = None) -> WagonGeometry:
     """Masses, centre of gravity, inertias and static loads of one wagon from tare and payload."""
-    y, t = y25_params(), trio_params()
+    prm = params or model_params()
+    y, t = prm["y25"], prm["trio"]
     m_bogie = y["frame_mass"] + 2.0 * y["wheelset_mass"]
     m_tare_body = spec.tare_t * 1e3 - 2.0 * m_bogie
     if m_tare_body < 2000.0:
@@ -169,13 +185,17 @@ def spring_compression(F: float, k1: float, k2: float, dknee: float) -> float:
 
 
 def build_model(scenario: Scenario | Sequence[WagonSpec], n_wagons: int = 3,
-                contact: WheelsetContact | None = None, dt: float | None = None) -> TrioModel:
+                contact: WheelsetContact | None = None, dt: float | None = None,
+                overrides: Mapping[str, Mapping[str, Any]] | None = None) -> TrioModel:
     """Model of ``n_wagons`` (1 = the middle wagon alone, 3 = the trio) from a scenario.
 
     With a :class:`Scenario`, the wagons are its trio (n_wagons = 1 takes the middle one) and
     the track its layout; with a list of :class:`WagonSpec`, the wagons are those given and
     the layout is set by the caller of :func:`rail_mb.trio.state.initial_state`.
+    ``overrides`` replaces data-file values ({'y25' | 'trio' | 'track_mb': {name: value}},
+    :func:`model_params`; the track_mb ones reach the track through ``model.params``).
     """
+    prm = model_params(overrides)
     if isinstance(scenario, Scenario):
         specs = list(scenario.trio) if n_wagons == 3 else [scenario.trio[1]] if n_wagons == 1 else None
         if specs is None:
@@ -188,8 +208,8 @@ def build_model(scenario: Scenario | Sequence[WagonSpec], n_wagons: int = 3,
         if not 1 <= len(specs) <= 5 or not all(isinstance(s, WagonSpec) for s in specs):
             raise InputError("wagons", specs, "1 to 5 WagonSpec")
         layout = None
-    y, tp, tk = y25_params(), trio_params(), track_mb_params()
-    geoms = [wagon_geometry(s, f"trio[{i}]") for i, s in enumerate(specs)]
+    y, tp, tk = prm["y25"], prm["trio"], prm["track_mb"]
+    geoms = [wagon_geometry(s, f"trio[{i}]", prm) for i, s in enumerate(specs)]
     if contact is None:
         contact = WheelsetContact.create(build_contact_model())
     R0 = contact.model.R0
@@ -301,4 +321,4 @@ def build_model(scenario: Scenario | Sequence[WagonSpec], n_wagons: int = 3,
                      ro(wg), ro(np.reshape(cp_i, (-1, 2)), np.int64), ro(np.reshape(cp, (-1, 4))), ro(bufpar),
                      tuple(ro(a) for a in buffer_law(cpl).packed()), tuple(ro(a) for a in drawgear_law(cpl).packed()),
                      contact, step, rec, float(tp["v_stop"]), float(tp["brake_omega_reg"]),
-                     float(tp["speed_control_time"]))
+                     float(tp["speed_control_time"]), prm)

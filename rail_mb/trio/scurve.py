@@ -11,6 +11,7 @@ mean of the low-passed signals (rail_assess.en14363 filters and limits).
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -84,22 +85,30 @@ def risk_ratio_signal(result, wagon: int = 1) -> tuple[np.ndarray, np.ndarray]:
     return g, r
 
 
-def run_s_curve_test(radius_m: float, middle: str = "empty", ramp_kN_s: float = 40.0,
+OUTER_WAGON = WagonSpec(12.8, 1.98, 24.0, 66.0)     # the loaded neighbours (90 t)
+
+
+def run_s_curve_test(radius_m: float, middle: "str | WagonSpec" = "empty", ramp_kN_s: float = 40.0,
                      f_max_kN: float = 1200.0, speed: float = 1.0, contact=None) -> dict:
-    """Force at which the middle wagon's EN risk ratio first reaches 1 (kN), with the run data."""
+    """Force at which the middle wagon's EN risk ratio first reaches 1 (kN), with the run data.
+    ``middle``: 'empty' / 'loaded' (the 22 t / 90 t test wagon) or a :class:`WagonSpec`."""
     R = check_range("--radius", radius_m, 100.0, 1000.0)
     ramp = check_range("--ramp", ramp_kN_s, 1.0, 500.0) * 1e3
-    if middle not in ("empty", "loaded"):
+    if isinstance(middle, WagonSpec):
+        mid = middle
+    elif middle in ("empty", "loaded"):
+        mid = WagonSpec(9.0, 2.20, 22.0, 0.0 if middle == "empty" else 68.0)
+    else:
         raise InputError("--middle", middle, "'empty' or 'loaded'")
-    outer = WagonSpec(12.8, 1.98, 24.0, 66.0)
-    mid = WagonSpec(9.0, 2.20, 22.0, 0.0 if middle == "empty" else 68.0)
+    outer = OUTER_WAGON
     model = build_model([outer, mid, outer], contact=contact)
     t_ramp = f_max_kN * 1e3 / ramp
     lay = SCurveLayout(R, max(40.0, speed * t_ramp + 30.0), widening_for_radius(R))
     s_mid0 = lay.clothoid_end_m - 0.5 * speed * t_ramp
     x_mid = -float(model.body_x[model.wagon_bodies[1, 0]]) + 0.25 * model.wagons[1].body_length
     s_front = s_mid0 + x_mid
-    track = build_track(lay, s_mid0 - 80.0, lay.clothoid_end_m + speed * t_ramp + 80.0, defect=False)
+    track = build_track(lay, s_mid0 - 80.0, lay.clothoid_end_m + speed * t_ramp + 80.0, defect=False,
+                        params=model.params.get("track_mb"))
     st = initial_state(model, track, s_front - speed * 2.0, speed)
     sim = Simulation(model, track, st, Drive.constant(model, v_target=speed))
     sim.settle(2.0)
@@ -117,6 +126,27 @@ def run_s_curve_test(radius_m: float, middle: str = "empty", ramp_kN_s: float = 
     force = np.interp(g, s_mid, ramp * res.t)
     above = np.nonzero(r >= 1.0)[0]
     f_lim = float(force[above[0]]) / 1e3 if above.size else None
-    return {"radius_m": R, "middle": middle, "ramp_kN_s": ramp / 1e3, "lcf_at_limit_kN": f_lim,
+    return {"radius_m": R, "middle": middle if isinstance(middle, str) else dataclasses.asdict(middle),
+            "ramp_kN_s": ramp / 1e3, "lcf_at_limit_kN": f_lim,
             "risk_ratio_max": float(r.max()) if r.size else None, "force_max_kN": float(ramp * res.t[-1]) / 1e3,
             "stopped": failed, "simulated_s": float(res.t[-1]), "wall_s": float(res.wall_s)}
+
+
+@functools.lru_cache(maxsize=256)
+def _plcf_cached(bogie_spacing_m: float, overhang_m: float, tare_t: float, payload_t: float, radius_m: float,
+                 f_max_kN: float) -> float:
+    res = run_s_curve_test(radius_m, WagonSpec(bogie_spacing_m, overhang_m, tare_t, payload_t), f_max_kN=f_max_kN)
+    lim = res["lcf_at_limit_kN"]
+    return float(f_max_kN if lim is None else lim) * 1e3
+
+
+def plcf_at_df_en_1(wagon: WagonSpec, curve_radius_m: float, wagon_type: str = "bogie",
+                    f_max_kN: float = 1200.0) -> float:
+    """PLCF [N] of option ``mb`` (docs/assess.md): the S-curve test force at which this wagon, between
+    two loaded 90 t wagons, reaches DF_EN = 1 (Krishna et al. 2021 derive permissible forces so).
+    A wagon that stays below 1 up to ``f_max_kN`` gets ``f_max_kN`` (a lower bound). Cached per
+    wagon geometry and radius in the process (one run takes about a minute)."""
+    if wagon_type != "bogie":
+        raise InputError("wagon_type", wagon_type, "'bogie' (the MB trio has Y25 bogies)")
+    return _plcf_cached(float(wagon.bogie_spacing_m), float(wagon.overhang_m), float(wagon.tare_t),
+                        float(wagon.payload_t), float(curve_radius_m), float(f_max_kN))

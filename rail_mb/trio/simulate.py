@@ -15,6 +15,8 @@ from typing import Callable
 
 import numpy as np
 
+from rail_core.errors import InputError
+
 from . import kernel as K
 from .model import TrioModel
 from .params import trio_params
@@ -38,11 +40,14 @@ class Drive:
     """Inputs held over one chunk, as functions of time t [s] (SI):
     ``f_end(t)`` -> (nw, 2) end forces [N, tension +] at the front and rear of each wagon;
     ``brake(t)`` -> (nws,) block-brake force per wheelset [N at the tread];
-    ``v_target(t)`` -> (nw,) speed held by a longitudinal force [m/s] (<= 0: none)."""
+    ``v_target(t)`` -> (nw,) speed held by a longitudinal force [m/s] (<= 0: none);
+    ``ws_force(t)`` -> (nws, 3) external force on each wheelset [N] in its track axes
+    (longitudinal +forward, lateral +right, vertical +down), e.g. a lateral push; None: none."""
 
     f_end: Callable[[float], np.ndarray]
     brake: Callable[[float], np.ndarray]
     v_target: Callable[[float], np.ndarray]
+    ws_force: Callable[[float], np.ndarray] | None = None
 
     @classmethod
     def constant(cls, model: TrioModel, v_target: float = 0.0, f_front: float = 0.0,
@@ -159,11 +164,17 @@ class Simulation:
         fe = np.ascontiguousarray(self.drive.f_end(t0), dtype=float)
         br = np.ascontiguousarray(self.drive.brake(t0), dtype=float)
         vt = np.ascontiguousarray(self.drive.v_target(t0), dtype=float)
+        if self.drive.ws_force is None:
+            fw = np.zeros((m.n_wheelsets, 3))
+        else:
+            fw = np.ascontiguousarray(self.drive.ws_force(t0), dtype=float)
+            if fw.shape != (m.n_wheelsets, 3) or not np.all(np.isfinite(fw)):
+                raise InputError("Drive.ws_force", fw.shape, f"a finite ({m.n_wheelsets}, 3) array of forces [N]")
         return (n, st.t, st.q, st.v, st.fr, st.pq, st.pv, st.s_ws, m.kind, m.inertia, m.ab_i, m.ab, m.bw_i, m.bw,
                 m.sb_i, m.sb, m.bu_i, m.bu, m.ws_body, m.panel, m.wagon_bodies, tr.table, tr.s0, tr.ds,
                 *self._cargs, fe, br, vt, m.speed_tau, m.brake_omega_reg, self.resist, self.grade, m.dt,
                 m.record_every, rec, self.v_stop if record else 0.0, float(damping_factor), m.wg, m.cp_i, m.cp,
-                m.bufpar, *m.buffer_law, *m.drawgear_law, st.bq, st.bv)
+                m.bufpar, *m.buffer_law, *m.drawgear_law, st.bq, st.bv, fw)
 
     def _store(self, rec: np.ndarray) -> None:
         m = self.model

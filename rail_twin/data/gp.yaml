@@ -33,8 +33,29 @@ noise_var_max:
 maxiter:
   value: 150
   unit: "-"
-  source: "assumption: L-BFGS-B iterations per start and output"
+  source: "assumption: L-BFGS-B iterations of the polished start per output"
   range: [50, 500]
+  integer: true
+  limits: [1, 10000]
+screen_iter:
+  value: 15
+  unit: "-"
+  source: "assumption: L-BFGS-B iterations of every start before the best one is polished (in a 400-sample synthetic fit every start either reached the optimum of the best start, to 2e-3 in log likelihood, or fell into the all-noise optimum within 12 iterations: 4 of 60 starts)"
+  range: [5, 50]
+  integer: true
+  limits: [1, 10000]
+cv_folds:
+  value: 5
+  unit: "-"
+  source: "assumption: folds of the cross-validation that calibrates the predictive std and the error correlation (0: no calibration)"
+  range: [3, 10]
+  integer: true
+  limits: [0, 100]
+cv_maxiter:
+  value: 20
+  unit: "-"
+  source: "assumption: L-BFGS-B iterations per fold and output, warm-started at the full-data hyperparameters"
+  range: [5, 100]
   integer: true
   limits: [1, 10000]
 n_draws:
