@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rail_twin.model_io import SHIPPED_MODEL  # noqa: E402
+
 rclpy = pytest.importorskip("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
@@ -287,6 +289,8 @@ def test_missing_or_invalid_model_gives_one_line_and_exit_2(tmp_path, model_dir,
         meta = json.loads((bad / JSON_NAME).read_text())
         meta["version"] = 99
         (bad / JSON_NAME).write_text(json.dumps(meta))
+    if case == "default" and (SHIPPED_MODEL / JSON_NAME).is_file():
+        pytest.skip("a model is shipped: test_twin_model.py checks that it loads and predicts")
     params = {} if case == "default" else {"model": str(model_dir if case == "bad_rate" else bad)}
     if case == "bad_rate":
         params["publish_rate_hz"] = 0

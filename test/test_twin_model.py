@@ -235,3 +235,23 @@ def test_prediction_path_imports_nothing_lazily():
                   if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef))
                   for node in ast.walk(fn) if isinstance(node, (ast.Import, ast.ImportFrom))]
         assert not nested, f"imports inside functions: {nested}"
+
+
+def test_shipped_model_is_the_committed_training_set_and_fits_it():
+    """The shipped twin loads without pickle, records the dataset it was fitted on (committed beside
+    it) and reproduces that dataset's MB indexes (a training fit, not a generalisation claim)."""
+    from rail_twin.dataset import read_campaign
+    from rail_twin.model_io import SHIPPED_MODEL
+
+    data_file = SHIPPED_MODEL.parent / "twin-train.parquet"
+    twin = load_model(None)
+    prov = json.loads((SHIPPED_MODEL / "model.json").read_text())["provenance"]
+    data = read_campaign(data_file)
+    assert prov["spec_fingerprint"] == data.meta["fingerprint"] and prov["git_commit"] == data.meta["git_commit"]
+    assert prov["n_train"] == len(data.X) >= 300
+    pred = twin.predict(data.X)
+    assert pred.indexes.shape == (len(data.X), 20) and np.all(np.isfinite(pred.indexes))
+    resid = pred.indexes - data.Y
+    r2 = 1.0 - (resid ** 2).sum(axis=0) / ((data.Y - data.Y.mean(axis=0)) ** 2).sum(axis=0)
+    assert np.all(r2 > 0.5), r2                              # a fit of its own training data
+    assert not pred.out_of_range.any()                       # its training points are inside its ranges
