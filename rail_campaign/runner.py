@@ -121,7 +121,8 @@ def _worker_init() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _logger(out: Path) -> logging.Logger:
+def campaign_logger(out: Path) -> logging.Logger:
+    """The campaign's log file DIR/_campaign/log.txt (appended to), shared by the pool and the graph runner."""
     log = logging.getLogger(f"rail_campaign.{out.resolve()}")
     log.setLevel(logging.INFO)
     log.propagate = False
@@ -143,7 +144,7 @@ def run_campaign(spec: CampaignSpec, out: str | Path, workers: int | None = None
     preflight(spec, samples)
     prepare_dir(out, spec)
     remove_stale_temporaries(out)
-    log = _logger(out)
+    log = campaign_logger(out)
     finished = finished_ids(out, ok_only=retry_errors)
     todo = [s for s in samples if s.sample_id not in finished]
     log.info("campaign %s (%s): %d samples, %d finished, %d to run, workers=%s scheduler=%s",

@@ -29,12 +29,9 @@ import contextlib
 import dataclasses
 import importlib.util
 import json
-import logging
 import os
-import signal
 import socket
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping
@@ -46,14 +43,14 @@ from rail_core.units import KMH, KN
 from rail_campaign.dataset import META_DIR, finished_ids, prepare_dir, remove_stale_temporaries
 from rail_campaign.families import build_samples
 from rail_campaign.pipeline import code_hash
-from rail_campaign.runner import preflight, task_for
+from rail_campaign.runner import campaign_logger, preflight, task_for
 from rail_campaign.schema import WHEELS, WHEELSETS, empty_row
 from rail_campaign.spec import CampaignSpec
 from rail_campaign.stages import StageContext, StageUnavailable, irs_stage, lcf_sources_stage
 from rail_campaign.stages import _index_columns          # the pool runner's index -> column mapping, one place
 
 from .bag import metadata_counts
-from .graph import NodeProcess, NodeSpec, Terminated, start_node
+from .graph import NodeProcess, NodeSpec, Terminated, start_node, terminate_on_signals
 from .summary import RunSummary
 from .topics import new_run_id, run_namespace
 
@@ -253,18 +250,6 @@ def _invocation_dir(out: Path) -> Path:
     return d
 
 
-def campaign_log(out: Path) -> logging.Logger:
-    """The campaign's log file DIR/_campaign/log.txt (appended to; the pool runner's format)."""
-    log = logging.getLogger(f"rail_ros.campaign_graph.{out.resolve()}")
-    log.setLevel(logging.INFO)
-    log.propagate = False
-    if not log.handlers:
-        h = logging.FileHandler(out / META_DIR / "log.txt", encoding="utf-8")
-        h.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
-        log.addHandler(h)
-    return log
-
-
 def node_specs(work: Path, out: Path, present: Mapping[str, str], output_rate_hz: float,
                run_timeout_s: float) -> list[NodeSpec]:
     """The graph of a campaign: recorder/assessor first, the stage nodes, the campaign node last."""
@@ -304,7 +289,7 @@ def run_campaign_graph(spec: CampaignSpec, out: str | Path, output_rate_hz: floa
     present, skipped = graph_stages(spec)
     prepare_dir(out, spec)
     remove_stale_temporaries(out)
-    log = campaign_log(out)
+    log = campaign_logger(out)
     finished = finished_ids(out, ok_only=retry_errors)
     todo = [s for s in samples if s.sample_id not in finished]
     base = len(samples) - len(todo)
@@ -324,14 +309,6 @@ def run_campaign_graph(spec: CampaignSpec, out: str | Path, output_rate_hz: floa
     bar = _bar(len(samples), base, spec.name, progress)
     ids = {s.sample_id for s in todo}
     seen: set[str] = set()
-    old_handlers: dict[int, Any] = {}
-
-    def on_term(signum: int, _frame: Any) -> None:
-        raise Terminated(signal.Signals(signum).name)
-
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGTERM, signal.SIGHUP):
-            old_handlers[sig] = signal.signal(sig, on_term)
     procs: list[NodeProcess] = []
     t0 = time.perf_counter()
 
@@ -348,7 +325,7 @@ def run_campaign_graph(spec: CampaignSpec, out: str | Path, output_rate_hz: floa
             seen.update(new)
             bar.update(len(new))
 
-    try:
+    with terminate_on_signals():
         try:
             for ns in specs:
                 procs.append(start_node(ns, namespace, work, env))
@@ -386,9 +363,6 @@ def run_campaign_graph(spec: CampaignSpec, out: str | Path, output_rate_hz: floa
             forward()
             count_parts()
             bar.close()
-    finally:
-        for sig, h in old_handlers.items():
-            signal.signal(sig, h)
     res.wall_s = time.perf_counter() - t0
     res.logs = {p.name: p.log for p in procs}
     res.bag = work / "bag"

@@ -18,6 +18,7 @@ SIGKILL.
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import json
@@ -29,7 +30,7 @@ import tempfile
 import threading
 import time
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 from rail_core.errors import InputError, check_creatable_dir, check_positive, read_text
 from rail_core.scenario import Scenario
@@ -132,6 +133,24 @@ def die_with_parent(sig: int = signal.SIGTERM) -> Any:
 
 class Terminated(Exception):
     """SIGTERM or SIGHUP reached the graph runner."""
+
+
+@contextlib.contextmanager
+def terminate_on_signals(signals: Sequence[int] = (signal.SIGTERM, signal.SIGHUP)) -> Iterator[None]:
+    """Inside, SIGTERM and SIGHUP raise :class:`Terminated` (in the main thread only: elsewhere
+    signal handlers cannot be set); the previous handlers are restored on the way out."""
+    def on_term(signum: int, _frame: Any) -> None:
+        raise Terminated(signal.Signals(signum).name)
+
+    old: dict[int, Any] = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in signals:
+            old[sig] = signal.signal(sig, on_term)
+    try:
+        yield
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
 
 
 def start_node(spec: NodeSpec, namespace: str, log_dir: Path, env: Mapping[str, str] | None = None) -> NodeProcess:
@@ -241,21 +260,10 @@ def run_graph(scenario_path: str | Path, bag: str | Path | None = None, output_r
     verdict_file = logs / "verdict.json"
     verdict_file.unlink(missing_ok=True)
     specs = nodes(path, run_id, bag_path, verdict_file, output_rate_hz, realtime_factor)
-    old_handlers: dict[int, Any] = {}
-
-    def on_term(signum: int, _frame: Any) -> None:
-        raise Terminated(signal.Signals(signum).name)
-
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGTERM, signal.SIGHUP):
-            old_handlers[sig] = signal.signal(sig, on_term)
     procs: list[NodeProcess] = []
-    try:
+    with terminate_on_signals():
         res = _run(procs, specs, run_namespace(run_id), logs, verdict_file, timeout_s, stop_timeout_s, env,
                    progress or (lambda line: None))
-    finally:
-        for sig, h in old_handlers.items():
-            signal.signal(sig, h)
     res.bag, res.run_id = bag_path, run_id
     if res.status == "verdict":
         res.bag_counts = metadata_counts(bag_path)

@@ -159,8 +159,10 @@ def test_sigkill_of_the_runner_then_restart_gives_the_uninterrupted_rows(tmp_pat
                 p.kill()
         pids = json.loads((out / GRAPH_DIR / "001" / "pids.json").read_text()).values()
         assert wait_until(lambda: not any(_alive(pid) for pid in pids), 60.0)      # every node died with it
+        assert p.returncode == -signal.SIGKILL          # killed mid-campaign, not ended on its own
         n_before = len(finished_ids(out))
-        assert 1 <= n_before < 3
+        written = read_dataset(out).to_pylist()        # what the kill left is whole rows, each a finished sample
+        assert len(written) == n_before and n_before < 3 and all(r["status"] == "ok" for r in written)
         res = run_campaign_graph(spec, out, output_rate_hz=RATE, progress=False)
     assert res.status == "done" and (res.skipped, res.done) == (n_before, 3 - n_before)
     assert sorted(x.name for x in (out / GRAPH_DIR).iterdir()) == ["001", "002"]

@@ -30,11 +30,12 @@ from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
 
 from rail_campaign.dataset import write_part
+from rail_campaign.runner import campaign_logger
 from rail_campaign.stages import StageContext, lcf_sources_stage
 from rail_core.errors import InputError, read_text
 from rail_core.scenario import Scenario
 
-from ..campaign_graph import SummaryLTD, campaign_log, sample_row
+from ..campaign_graph import SummaryLTD, sample_row
 from ..convert import status_values
 from ..node_main import GraphNode, node_main
 from ..params import ParamSpec, declare, positive
@@ -81,7 +82,7 @@ class CampaignNode(GraphNode):
         self.tasks: list[dict[str, Any]] = data["tasks"]
         self.skipped: dict[str, str] = dict(data.get("skipped_stages") or {})
         self.out = Path(str(self.params["out"]))
-        self.file_log = campaign_log(self.out)          # DIR/_campaign/log.txt, one line per sample as the pool writes
+        self.file_log = campaign_logger(self.out)          # DIR/_campaign/log.txt, one line per sample as the pool writes
         self._cond = threading.Condition()
         self._summaries: dict[tuple[str, str], RunSummary] = {}
         self._verdicts: dict[tuple[str, str], list[str]] = {}
