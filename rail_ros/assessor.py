@@ -375,19 +375,26 @@ class ConcurrentAssessor:
     """``follow = 'all'``: every run at once, for runs that overlap (docs/campaign.md 10, the pipelined campaign).
 
     One :class:`GraphAssessor` per run id (its own scenario, counts, peaks, waiting summaries and
-    verdicts). A ``/scenario`` opens a run whose id is not known yet; the first stamped message
-    with an unknown id names it (ltd_node publishes the scenario, solves the position, then streams:
-    the other producers only publish for runs whose LTD streams came first). Stamped messages go
-    to their run by header ``frame_id`` (summaries by ``run_id``). Header-less ``/clock`` samples
-    count for the LTD run streaming (one at a time): a ``/scenario`` queues its run, and the clock
-    passes to it at the first ``/clock`` sample whose stamp is not later than the previous one
-    (each run's simulation time starts again; per topic the order is kept), because rclpy may
-    hand over the new ``/scenario`` before the previous run's last queued ``/clock`` samples (a
-    run whose ``/ltd/summary`` announces no ``/clock`` sample leaves the queue). Runs stay open until
-    more than ``max_open_runs`` are held: the oldest is then closed (what waits is judged, with the
-    missing counts), and late messages of a closed run are ignored. The interface is the
-    assessor's: :meth:`on_scenario`, :meth:`on_clock`, :meth:`on_stream`, :meth:`on_joint_state`,
-    :meth:`on_summary`, :meth:`poll`, :meth:`finish`, :meth:`verdict`.
+    verdicts). DDS keeps the order of one writer's samples on one topic, not across topics, so
+    nothing here depends on the order in which different topics arrive:
+
+    - **Runs** are named by the header ``frame_id`` of stamped messages (summaries by ``run_id``).
+      A ``/scenario`` opens a run whose id is not known yet, and the first stamped message with an
+      unknown id names it; a run named before any ``/scenario`` waited for it (its ``/scenario``
+      was overtaken by its own streams) takes the next ``/scenario`` instead.
+    - **Scenarios** are bound by id: a summary is judged with the ``/scenario`` whose id it names
+      (the recent ones are kept by id), and waits for it if it has not come; the scenario a run
+      took when it opened is only used to check its stream lengths until then.
+    - **Header-less ``/clock``** samples come from the one ltd_node, a run at a time, each run's
+      simulation time starting again: a stamp not later than the previous one starts the next
+      clock segment, and segment k belongs to the k-th run seen on an LTD stream
+      (``/ltd/couplings``, ``/ltd/vehicles``; a run that streamed nothing takes no segment).
+      Samples of a segment whose run has not been seen yet are counted for it when it is.
+
+    Runs stay open until more than ``max_open_runs`` are held: the oldest is then closed (what
+    waits is judged, with the missing counts), and late messages of a closed run are ignored.
+    The interface is the assessor's: :meth:`on_scenario`, :meth:`on_clock`, :meth:`on_stream`,
+    :meth:`on_joint_state`, :meth:`on_summary`, :meth:`poll`, :meth:`finish`, :meth:`verdict`.
     """
 
     node_name: str = "assess_node"
@@ -395,13 +402,16 @@ class ConcurrentAssessor:
     clock: Callable[[], float] = time.monotonic
     max_open_runs: int = MAX_OPEN_RUNS
     scenario: Scenario | None = None                      # the latest valid /scenario
+    scenarios: dict[str, Scenario] = dataclasses.field(default_factory=dict)   # recent valid ones by id
     runs: dict[str, GraphAssessor] = dataclasses.field(default_factory=dict)   # open runs, oldest first
     ended: set[str] = dataclasses.field(default_factory=set)
     ignored: dict[str, int] = dataclasses.field(default_factory=dict)
     last_stamp_ns: int = 0
     _unnamed: GraphAssessor | None = None                 # opened by the latest /scenario, no message named it yet
-    _clock_run: GraphAssessor | None = None               # where header-less /clock samples count
-    _clock_next: list[GraphAssessor] = dataclasses.field(default_factory=list)   # runs waiting for their clock
+    _awaiting: list[GraphAssessor] = dataclasses.field(default_factory=list)  # named before their /scenario came
+    _ltd_runs: list[str] = dataclasses.field(default_factory=list)   # run ids in the order their LTD streams began
+    _clock_segment: int = -1                              # index of the current /clock segment
+    _clock_waiting: dict[int, int] = dataclasses.field(default_factory=dict)  # segment -> samples, run not seen
     _last_clock_ns: int | None = None
     _last_judged: GraphAssessor | None = None
     _errors: int = 0
@@ -412,48 +422,55 @@ class ConcurrentAssessor:
     def _new(self, sc: Scenario | None) -> GraphAssessor:
         return GraphAssessor(node_name=self.node_name, count_wait_s=self.count_wait_s, clock=self.clock, scenario=sc)
 
+    def _current(self) -> GraphAssessor | None:
+        """The run of the current /clock segment, else the latest LTD run, else the one opened last."""
+        if 0 <= self._clock_segment < len(self._ltd_runs):
+            a = self.runs.get(self._ltd_runs[self._clock_segment])
+            if a is not None:
+                return a
+        for rid in reversed(self._ltd_runs):
+            if rid in self.runs:
+                return self.runs[rid]
+        return self._unnamed
+
     @property
     def run_id(self) -> str | None:
-        """The run of the latest /scenario (the one streaming), None before it is named."""
-        return self._clock_run.run_id if self._clock_run is not None else None
+        """The run streaming (its /clock segment's, else the latest LTD run's), None before one is named."""
+        a = self._current()
+        return a.run_id if a is not None else None
 
     @property
     def input_errors(self) -> int:
         return self._errors + sum(a.input_errors for a in self.runs.values())
 
-    def _route(self, run_id: str | None) -> GraphAssessor | None:
+    def _route(self, run_id: str | None, topic: str = "") -> GraphAssessor | None:
         """The assessor of ``run_id`` (naming the run opened by the latest /scenario), None if the run ended."""
         if run_id is None:
-            return self._clock_run or self._open_unnamed()
+            return self._current() or self._open_unnamed()
         a = self.runs.get(run_id)
-        if a is not None:
-            return a
-        if run_id in self.ended:
-            self.ignored[run_id] = self.ignored.get(run_id, 0) + 1
-            return None
-        a = self._unnamed if self._unnamed is not None else self._new(self.scenario)
-        self._unnamed = None
-        a._follow(run_id)                       # adopts the id (and the /clock counted before it)
-        a.pinned = True                         # never switches to another run
-        self.runs[run_id] = a
-        if self._clock_run is None:
-            self._clock_run = a
+        if a is None:
+            if run_id in self.ended:
+                self.ignored[run_id] = self.ignored.get(run_id, 0) + 1
+                return None
+            if self._unnamed is not None:
+                a, self._unnamed = self._unnamed, None
+            else:                                   # its /scenario has not come: it takes the next one
+                a = self._new(None)
+                self._awaiting.append(a)
+            a._follow(run_id)                       # adopts the id
+            a.pinned = True                         # never switches to another run
+            self.runs[run_id] = a
+        if topic in JOINT_PREFIX and run_id not in self._ltd_runs:
+            self._ltd_runs.append(run_id)           # its LTD streams began: it owns the next /clock segment
+            waiting = self._clock_waiting.pop(len(self._ltd_runs) - 1, 0)
+            for _ in range(waiting):
+                self._judged(a, a.on_clock(None))
         return a
 
     def _open_unnamed(self) -> GraphAssessor:
-        """A run opened by a /scenario: the clock's next run (its current one if there is none)."""
-        if self._unnamed is not None:
-            self._drop_clock(self._unnamed)                 # a /scenario whose run never sent anything
+        """A run opened by a /scenario, named by the next stamped message of an unknown run."""
         self._unnamed = self._new(self.scenario)
-        if self._clock_run is None:
-            self._clock_run = self._unnamed
-        else:
-            self._clock_next.append(self._unnamed)
         return self._unnamed
-
-    def _drop_clock(self, a: GraphAssessor) -> None:
-        """Take ``a`` out of the clock's queue (by identity: assessors with equal state are not the same run)."""
-        self._clock_next = [x for x in self._clock_next if x is not a]
 
     def _close_old(self) -> list[Status]:
         out: list[Status] = []
@@ -462,9 +479,7 @@ class ConcurrentAssessor:
             out += a.finish()
             del self.runs[rid]
             self.ended.add(rid)
-            if self._clock_run is a:
-                self._clock_run = None
-            self._drop_clock(a)
+            self._awaiting = [x for x in self._awaiting if x is not a]
         return out
 
     def _judged(self, a: GraphAssessor, out: list[Status]) -> list[Status]:
@@ -472,40 +487,65 @@ class ConcurrentAssessor:
             self._last_judged = a
         return out
 
+    def _bind(self, a: GraphAssessor, sc: Scenario) -> None:
+        """``a`` takes ``sc`` (the scenario its summary names); it no longer waits for a /scenario."""
+        a.scenario = sc
+        self._awaiting = [x for x in self._awaiting if x is not a]
+
     # ------------------------------------------------------------------ inputs
     def on_scenario(self, text: str) -> list[Status]:
         probe = self._new(None)
         out = probe.on_scenario(text)           # parses and checks it (an ERROR input status if bad)
-        if probe.scenario is None:
+        sc = probe.scenario
+        if sc is None:
             self._errors += probe.input_errors
             return out
-        self.scenario = probe.scenario
-        self._open_unnamed()
+        self.scenario = sc
+        self.scenarios.pop(sc.id, None)
+        self.scenarios[sc.id] = sc
+        while len(self.scenarios) > 4 * self.max_open_runs:
+            del self.scenarios[next(iter(self.scenarios))]
         out = []
-        for a in self.runs.values():            # a summary of this scenario that came before it (both latched)
-            if a.scenario is None:
-                a.scenario = self.scenario
+        claimed = False
+        for a in self.runs.values():            # summaries naming this scenario that came before it
+            if any(p.summary.scenario_id == sc.id for p in a.pending.values()) and (
+                    a.scenario is None or a.scenario.id != sc.id):
+                claimed = claimed or any(x is a for x in self._awaiting)
+                self._bind(a, sc)
                 out += self._judged(a, a._try_all())
+        if not claimed:                         # the oldest run whose streams overtook their /scenario
+            waiting = next((x for x in self._awaiting if not x.pending), None)   # (no summary names another)
+            if waiting is not None:
+                self._bind(waiting, sc)
+            else:
+                self._open_unnamed()
         return out + self._close_old()
 
     def on_clock(self, msg: Any = None) -> list[Status]:
-        """A /clock sample (``msg`` with its ``clock`` stamp; None: no stamp, the clock passes at once)."""
+        """A /clock sample (``msg`` with its ``clock`` stamp; None: no stamp, the current segment)."""
         stamp = _clock_ns(msg)
-        if self._clock_next and (stamp is None or self._last_clock_ns is None or stamp <= self._last_clock_ns):
-            self._clock_run = self._clock_next.pop(0)          # the next run's simulation time has started
+        if self._clock_segment < 0 or (stamp is not None and self._last_clock_ns is not None
+                                       and stamp <= self._last_clock_ns):
+            self._clock_segment += 1                # a run's simulation time has started
         if stamp is not None:
             self._last_clock_ns = stamp
-        a = self._clock_run or self._open_unnamed()
+        k = self._clock_segment
+        if k >= len(self._ltd_runs):                # its run's LTD streams have not been seen yet
+            self._clock_waiting[k] = self._clock_waiting.get(k, 0) + 1
+            return []
+        a = self.runs.get(self._ltd_runs[k])
+        if a is None:                               # a run already closed
+            return []
         return self._judged(a, a.on_clock(msg))
 
     def on_stream(self, topic: str, msg: Any) -> list[Status]:
         self._seen(msg)
-        a = self._route(header_frame_id(msg))
+        a = self._route(header_frame_id(msg), topic)
         return [] if a is None else self._judged(a, a.on_stream(topic, msg)) + self._close_old()
 
     def on_joint_state(self, topic: str, msg: Any) -> list[Status]:
         self._seen(msg)
-        a = self._route(header_frame_id(msg))
+        a = self._route(header_frame_id(msg), topic)
         return [] if a is None else self._judged(a, a.on_joint_state(topic, msg)) + self._close_old()
 
     def on_summary(self, topic: str, msg: Any) -> list[Status]:
@@ -518,10 +558,9 @@ class ConcurrentAssessor:
         a = self._route(s.run_id or header_frame_id(msg))
         if a is None:
             return []
-        if a.scenario is None and self.scenario is not None and self.scenario.id == s.scenario_id:
-            a.scenario = self.scenario
-        if topic == "/ltd/summary" and not s.counts.get("/clock", 0):
-            self._drop_clock(a)                                 # a run that streamed no /clock sample
+        sc = self.scenarios.get(s.scenario_id)
+        if sc is not None and (a.scenario is None or a.scenario.id != sc.id):
+            self._bind(a, sc)
         return self._judged(a, a.on_summary(topic, msg)) + self._close_old()
 
     def poll(self) -> list[Status]:
@@ -546,7 +585,7 @@ class ConcurrentAssessor:
 
     def verdict(self) -> dict[str, Any]:
         """The verdict of the run judged last, with the level of every open run (``runs``)."""
-        a = self._last_judged or self._clock_run or self._new(self.scenario)
+        a = self._last_judged or self._current() or self._new(self.scenario)
         v = a.verdict()
         v["runs"] = {rid: r.verdict()["level"] for rid, r in self.runs.items()}
         return v

@@ -30,8 +30,9 @@ SC = Scenario.load(REF)
 STREAMS = ("/ltd/couplings", "/ltd/vehicles", "/clock")
 
 
-def _ltd_summary(run_id: str, counts: dict, front_N: float = 4e5, rear_N: float = 3e5) -> RunSummary:
-    return RunSummary("/ltd/summary", run_id, "reference", True, "", counts,
+def _ltd_summary(run_id: str, counts: dict, front_N: float = 4e5, rear_N: float = 3e5,
+                 scenario_id: str = "reference") -> RunSummary:
+    return RunSummary("/ltd/summary", run_id, scenario_id, True, "", counts,
                       {"lcf_front_N": front_N, "lcf_rear_N": rear_N, "n_couplings": 40.0},
                       {"status": "standstill", "rootfind_converged": "true"}, 5)
 
@@ -152,6 +153,51 @@ def test_follow_all_counts_queued_clock_samples_of_a_run_for_it_after_the_next_s
     out += a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-B", counts)))
     assert [s.value("run_id") for s in _irs(out)] == ["run-B"] and not [s for s in out if ": run " in s.name]
     assert {r: a.runs[r].state.received.get("/clock", 0) for r in a.runs} == {"run-A": 3, "run-F": 0, "run-B": 3}
+
+
+def _scenario_text(scenario_id: str) -> str:
+    return REF.read_text().replace("id: reference", f"id: {scenario_id}", 1)
+
+
+@pytest.mark.parametrize("overtaken", [1, 2, 3, 5, 9])
+def test_follow_all_does_not_depend_on_the_order_across_topics(overtaken: int) -> None:
+    """DDS keeps the order per writer and topic only: run B's first ``overtaken`` stream samples (couplings,
+    vehicles and header-less clock) reach the assessor before B's /scenario. B still gets all its own samples
+    and its own scenario, and run C after it is not shifted by one (its scenario and clock are its own)."""
+    a = make_assessor("all", count_wait_s=5.0)
+    counts = {t: 3 for t in STREAMS}
+    judged = {}
+
+    def run(rid: str, sc_id: str, force: float, k: int) -> None:
+        stream = ltd_stream(41, np.full((3, 40), -force), rid)
+        out = _feed_all(a, stream[:k])
+        out += a.on_scenario(_scenario_text(sc_id))
+        out += _feed_all(a, stream[k:])
+        out += a.on_summary("/ltd/summary", summary_msg(_ltd_summary(rid, counts, scenario_id=sc_id)))
+        for s in _irs(out):
+            judged[s.value("run_id")] = (s.value("scenario_id"), s.value("c20.streamed_LCF_N"))
+        assert not [s for s in out if ": run " in s.name or ": input " in s.name], rid
+
+    run("run-A", "sc-A", 1e3, 0)
+    run("run-B", "sc-B", 2e3, overtaken)
+    run("run-C", "sc-C", 3e3, 0)
+    assert judged == {"run-A": ("sc-A", 1e3), "run-B": ("sc-B", 2e3), "run-C": ("sc-C", 3e3)}
+    assert {r: x.state.received for r, x in a.runs.items()} == {r: {t: 3 for t in STREAMS} for r in judged}
+    assert a.finish() == []
+
+
+def test_follow_all_judges_a_summary_with_the_scenario_it_names_when_that_comes_late() -> None:
+    """Run B's /ltd/summary names scenario sc-B, which has not arrived: the verdict waits for it, and is given
+    with sc-B (not with the latest scenario, sc-A) when it comes."""
+    a = make_assessor("all", count_wait_s=5.0)
+    counts = {t: 3 for t in STREAMS}
+    a.on_scenario(_scenario_text("sc-A"))
+    _feed_all(a, ltd_stream(41, np.full((3, 40), -1e3), "run-A"))
+    a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-A", counts, scenario_id="sc-A")))
+    _feed_all(a, ltd_stream(41, np.full((3, 40), -2e3), "run-B"))
+    assert a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-B", counts, scenario_id="sc-B"))) == []
+    out = a.on_scenario(_scenario_text("sc-B"))
+    assert [(s.value("run_id"), s.value("scenario_id")) for s in _irs(out)] == [("run-B", "sc-B")]
 
 
 def test_follow_all_closes_the_oldest_run_beyond_its_bound_and_ignores_its_late_messages() -> None:
