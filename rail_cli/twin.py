@@ -16,6 +16,7 @@ import argparse
 import hashlib
 import json
 import math
+import os
 import shutil
 import sys
 import tempfile
@@ -67,11 +68,15 @@ def _data_digest(data) -> str:
     return h.hexdigest()[:16]
 
 
-def _dataset_provenance(data, path: str) -> dict:
-    """What the model records about its training set: campaign spec, physics commit, counts."""
+def _dataset_provenance(data, path: str, model_dir: str) -> dict:
+    """What the model records about its training set: campaign spec, physics commit, counts. The dataset's
+    path is relative to the model directory when they share a parent (a model and its data in one
+    repository), so that a shipped model names no machine's directories; else absolute."""
     meta = data.meta or {}
-    p = Path(path)
-    return {"dataset": str(p.resolve()), "dataset_form": "directory" if p.is_dir() else "file",
+    p, m = Path(path).resolve(), Path(model_dir).resolve()
+    shared = os.path.commonpath([p, m])
+    where = os.path.relpath(p, m) if Path(shared) != Path(p.anchor) else str(p)
+    return {"dataset": where, "dataset_form": "directory" if p.is_dir() else "file",
             "dataset_digest": _data_digest(data), "campaign": meta.get("name"),
             "spec_fingerprint": meta.get("fingerprint"), "spec": meta.get("spec"),
             "git_commit": meta.get("git_commit"), "dataset_rail_safety_version": meta.get("rail_safety_version"),
@@ -96,7 +101,7 @@ def _train(args: argparse.Namespace) -> int:
         raise InputError("DATASET", f"{len(data.X)} usable rows", f">= {MIN_TRAIN} rows with valid LTD and MB results "
                          f"(skipped: {data.skipped or 'none'}; MB flange climb: {data.n_censored})")
     counts = data.summary()
-    prov = _dataset_provenance(full, args.dataset)
+    prov = _dataset_provenance(full, args.dataset, args.out)
     prov.update({"n_rows": full.n_rows, "train_fraction": args.train_fraction, "train_index_below": cut,
                  "n_train": len(data.X), "n_censored_excluded": data.n_censored,
                  "censored_share": counts["censored_share"], "n_skipped": full.skipped,

@@ -26,6 +26,7 @@ from rclpy.duration import Duration  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import String  # noqa: E402
 
+from rail_core.errors import InputError  # noqa: E402
 from rail_core.scenario import Scenario, WagonSpec  # noqa: E402
 from rail_ros import msgs  # noqa: E402
 from rail_ros.graph import node_command, ros_env  # noqa: E402
@@ -274,6 +275,31 @@ def test_out_of_range_flagged_stream_peaks_used_and_exit_after_run(tmp_path, ros
     assert spin_until(probe.ex, lambda: len(probe.indexes) >= s.counts["/twin/indexes"], 30.0)
     assert len(probe.indexes) == s.counts["/twin/indexes"] >= 1
     assert "P_derail" in probe.indexes[0][1].name
+
+
+@pytest.mark.parametrize("shipped", ["absent", "other_version"])
+def test_the_default_model_error_names_the_parameter_or_the_shipped_models_fault(tmp_path, model_dir, monkeypatch,
+                                                                                 shipped):
+    """model = '' (the shipped model): in a tree without one the error names the parameter and how to get a
+    model; a shipped model that is there but unreadable gives its own error, not "no shipped model"."""
+    import shutil
+
+    import rail_twin.model_io as model_io
+    from rail_ros.nodes.twin_node import TwinNode
+
+    where = tmp_path / "default"
+    if shipped == "other_version":
+        shutil.copytree(model_dir, where)
+        meta = json.loads((where / JSON_NAME).read_text())
+        meta["version"] = 99
+        (where / JSON_NAME).write_text(json.dumps(meta))
+    monkeypatch.setattr(model_io, "SHIPPED_MODEL", where)
+    with pytest.raises(InputError) as err:
+        TwinNode._load("")
+    if shipped == "absent":
+        assert err.value.field == "model" and "no shipped model is available yet" in str(err.value)
+    else:
+        assert str(err.value).startswith("model.json.version = 99 is invalid")
 
 
 @pytest.mark.parametrize("case", ["missing", "default", "bad_json", "other_version", "bad_rate"])

@@ -60,6 +60,12 @@ def test_train_then_evaluate_json(model, datasets, capsys):
     assert saved["n"] == 40 and set(saved["r2"]) >= {"YQ_w1R", "SumY_ws4"}
 
 
+def test_the_model_names_its_dataset_relative_to_itself(model, datasets):
+    """A model beside its data (the shipped one in the repository) records no machine's directories."""
+    prov = json.loads((model / "model.json").read_text())["provenance"]
+    assert prov["dataset"] == "../train" and (model / prov["dataset"]).resolve() == (datasets / "train").resolve()
+
+
 def test_evaluate_human_output_ends_with_summary_line(model, datasets, capsys, tmp_path):
     capsys.readouterr()
     assert main(["twin", "evaluate", str(datasets / "test"), "--model", str(model), "--no-report"]) == 0

@@ -141,7 +141,7 @@ class TwinNode(RunSummaryNode):
         try:
             return load_model(path or None)
         except InputError as exc:
-            if path:
+            if path or exc.field != "--model":       # a model given, or the shipped one there but unreadable
                 raise
             raise InputError("model", "", "a twin model directory (-p model:=DIR): no shipped model is available "
                              "yet; train one with 'rail-safety twin train DATASET --out DIR'") from exc
