@@ -23,6 +23,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeat", type=int, default=3, help="timed repetitions (best is reported)")
 
 
+def _twin_node(repeat: int) -> dict:
+    """twin_node end to end on the 1 kHz stream (rail_ros.bench_twin), when rclpy can be imported."""
+    try:
+        from rail_ros import bench_twin
+    except ImportError as exc:           # outside the ROS venv: the library figures stand alone
+        return {"twin_node": f"skipped: rclpy not importable ({exc})"}
+    print("bench twin: twin_node on a 1 kHz coupling stream", file=sys.stderr, flush=True)
+    r = bench_twin.run_benchmark(repeat=repeat)
+    return {"twin_node": r, "twin_node_latency_p50_ms": r["latency_p50_ms"],
+            "twin_node_latency_p99_ms": r["latency_p99_ms"],
+            "twin_node_cpu_us_per_sample": r["node_cpu_us_per_sample"], "twin_node_keeps_up": r["keeps_up"]}
+
+
 def run(args: argparse.Namespace) -> int:
     from rail_core.errors import check_int
     from rail_core.jit import cache_base
@@ -33,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.monotonic()
     mod = importlib.import_module(BENCHES[args.stage])
     result = mod.run_benchmark(repeat=args.repeat)
+    if args.stage == "twin":
+        result.update(_twin_node(args.repeat))
     print(f"bench {args.stage}: done in {time.monotonic() - t0:.1f} s", file=sys.stderr, flush=True)
     print(dumps_strict(result))
     return 0

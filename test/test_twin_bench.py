@@ -12,6 +12,8 @@ def test_bench_twin_small(monkeypatch, capsys):
     monkeypatch.setattr(bench, "N_TRAIN", 60)
     monkeypatch.setattr(bench, "N_BATCH", 2000)
     monkeypatch.setattr(bench, "N_PEER_BATCH", 500)
+    import rail_cli.bench as cli_bench                      # twin_node's part: test_ros_bench_twin.py (ROS domain)
+    monkeypatch.setattr(cli_bench, "_twin_node", lambda repeat: {"twin_node": "skipped in this test"})
     assert main(["bench", "twin", "--repeat", "1"]) == 0
     res = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     for k in ("predict_us", "batch_per_s", "fit_s", "ratio_vs_kernelridge", "ratio_vs_gpr", "fit_gp_s", "train_s",
