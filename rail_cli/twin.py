@@ -5,10 +5,12 @@
     rail-safety twin evaluate DATASET [--model MODEL] [--report DIR | --no-report] [--json]
 
 DATASET: a campaign directory or a file of ``rail_campaign.export.export_dataset``. Both end
-with one JSON line. ``evaluate`` without ``--model`` uses the shipped model, leaves out the
-model's own training samples when the dataset is its training campaign (same spec
-fingerprint: the held-out rest of a ``--train-fraction`` split) and warns when the dataset's
-git commit differs from that of the model's training data (docs/twin.md 5).
+with one JSON line; that of ``evaluate`` holds exactly n, agreement, false_negative_rate,
+false_positive_rate, r2_DF_EN and coverage_90 (every metric is in the report's metrics.json).
+``evaluate`` without ``--model`` uses the shipped model, leaves out the model's own training
+samples when the dataset is its training campaign (same spec fingerprint: the held-out rest of
+a ``--train-fraction`` split) and warns when the dataset's git commit differs from that of the
+model's training data (docs/twin.md 5).
 """
 from __future__ import annotations
 
@@ -23,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from rail_core.errors import InputError
+from rail_core.errors import InputError, check_int
 
 MIN_TRAIN = 10
 SUMMARY_KEYS = ("n", "agreement", "false_negative_rate", "false_positive_rate", "r2_DF_EN", "coverage_90")
@@ -52,7 +54,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     e.add_argument("--model", help="model directory (default: the shipped model)")
     e.add_argument("--report", help="directory for the figures and metrics.json (default DATASET/_report/twin)")
     e.add_argument("--no-report", action="store_true", help="write no figures")
-    e.add_argument("--json", action="store_true", help="print only the JSON line (all metrics)")
+    e.add_argument("--json", action="store_true",
+                   help="print only the JSON line (the summary keys; every metric is in the report's metrics.json)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -88,6 +91,7 @@ def _train(args: argparse.Namespace) -> int:
     from rail_twin.model_io import JSON_NAME, save_model
     from rail_twin.twin import Twin
 
+    seed = check_int("--seed", args.seed, 0, 2**32 - 1)      # numpy's seed range, checked before any read
     out = Path(args.out)
     if out.exists() and not (out.is_dir() and (not any(out.iterdir()) or (out / JSON_NAME).is_file())):
         raise InputError("--out", str(out), "a new directory or an existing model directory")
@@ -110,7 +114,7 @@ def _train(args: argparse.Namespace) -> int:
                  "training_sample_ids": list(data.sample_ids) + list(data.censored_ids),
                  "trained_git_commit": _git_commit(), "command": "rail-safety twin train"})
     t0 = time.perf_counter()
-    twin = Twin.train(data.X, data.Y, seed=args.seed, gp=not args.no_gp, gp_restarts=args.gp_restarts,
+    twin = Twin.train(data.X, data.Y, seed=seed, gp=not args.no_gp, gp_restarts=args.gp_restarts,
                       provenance=prov, gp_marginal=args.gp_marginal, gp_residuals=args.gp_residuals)
     fit_s = time.perf_counter() - t0
     save_model(twin, out)
@@ -254,12 +258,7 @@ def _evaluate(args: argparse.Namespace) -> int:
                   f"frequency {ev['training_frequency']:.3f} as forecast: {ev['brier_training_frequency']:.4f})")
         if report is not None:
             print(f"figures and metrics.json in {report}")
-        line = {k: m[k] for k in SUMMARY_KEYS}
-    else:
-        line = {k: m[k] for k in SUMMARY_KEYS}
-        line.update({k: m[k] for k in m if k not in SUMMARY_KEYS and k not in ("comparison", "reliability")})
-        line["brier_df_en_07"] = ((m.get("events") or {}).get("DF_EN>0.7") or {}).get("brier")
-    print(json.dumps(_finite(line)))
+    print(json.dumps(_finite({k: m[k] for k in SUMMARY_KEYS})))     # the issue's six keys; the rest: metrics.json
     return 0
 
 

@@ -20,17 +20,19 @@ from __future__ import annotations
 import datetime as _dt
 import hashlib
 import json
+import math
 import os
 import shutil
 import tempfile
 import warnings
+import zipfile
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rail_core.errors import InputError
+from rail_core.errors import InputError, check_int
 
 from .features import INPUTS, N_INPUTS, N_OUTPUTS, OUTPUTS
 from .gp import CALIBRATIONS
@@ -136,7 +138,11 @@ def _json_default(o: Any) -> Any:
 
 
 def load_model(path: str | Path | None = None) -> Twin:
-    """Read a model directory (default: the shipped model) without pickle; every field checked."""
+    """Read a model directory (default: the shipped model) without pickle; every field checked.
+
+    Every object, scalar and array read is type-checked (integers as integers, bool refused):
+    a malformed, truncated or foreign file raises :class:`InputError` naming the field.
+    """
     if path is None:
         if not (SHIPPED_MODEL / JSON_NAME).is_file():
             raise InputError("--model", None, "a model directory: no shipped model is available yet; train one with "
@@ -152,12 +158,12 @@ def load_model(path: str | Path | None = None) -> Twin:
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{JSON_NAME}", where, f"valid JSON ({exc})") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise InputError(f"{JSON_NAME}.format", meta.get("format") if isinstance(meta, dict) else meta,
+        raise InputError(f"{JSON_NAME}.format", _short(meta.get("format") if isinstance(meta, dict) else meta),
                          f"{FORMAT!r} (not a twin model file)")
     version = meta.get("version")
-    if isinstance(version, bool) or version not in READABLE_VERSIONS:
-        raise InputError(f"{JSON_NAME}.version", version,
-                         f"one of {list(READABLE_VERSIONS)} (this rail_safety reads model format versions "
+    if not _is_int(version) or version not in READABLE_VERSIONS:
+        raise InputError(f"{JSON_NAME}.version", _short(version),
+                         f"an integer, one of {list(READABLE_VERSIONS)} (this rail_safety reads model format versions "
                          f"{', '.join(map(str, READABLE_VERSIONS))}; retrain with 'rail-safety twin train')")
     load_warnings = []
     if version < FORMAT_VERSION:
@@ -169,59 +175,67 @@ def load_model(path: str | Path | None = None) -> Twin:
         want = [{"name": f.name, "unit": f.unit} for f in feats]
         if meta.get(key) != want:
             raise InputError(f"{JSON_NAME}.{key}", _short(meta.get(key)), f"the names and units {[f.name for f in feats]}")
-    conv = (meta.get("kernel") or {}).get("convention")
+    kernel = _field(meta, "kernel", dict)
+    if _field(kernel, "type", str, "kernel.") != "rbf":
+        raise InputError(f"{JSON_NAME}.kernel.type", _short(kernel["type"]), "'rbf'")
+    conv = _field(kernel, "convention", str, "kernel.")
     if conv not in CONVENTIONS:
-        raise InputError(f"{JSON_NAME}.kernel.convention", conv, f"one of {list(CONVENTIONS)}")
+        raise InputError(f"{JSON_NAME}.kernel.convention", _short(conv), f"one of {list(CONVENTIONS)}")
+    n = _field(meta, "n_train", int)
+    if n < 1:
+        raise InputError(f"{JSON_NAME}.n_train", n, "an integer >= 1 (the number of training samples)")
+    lssvm_meta = _field(meta, "lssvm", dict)
+    loo = _field(lssvm_meta, "loo_mse_standardised", list, "lssvm.", required=False)
+    if loo is not None and (len(loo) != N_OUTPUTS or not all(_is_number(v) and math.isfinite(v) for v in loo)):
+        raise InputError(f"{JSON_NAME}.lssvm.loo_mse_standardised", _short(loo),
+                         f"null or a list of {N_OUTPUTS} finite numbers")
+    gp_meta = _field(meta, "gp", dict)
+    gp_present = _field(gp_meta, "present", bool, "gp.")
+    nd = _field(gp_meta, "n_draws", int, "gp.", required=False)
+    if nd is not None and nd < 64:
+        raise InputError(f"{JSON_NAME}.gp.n_draws", nd, "an integer >= 64")
+    draw_seed = _field(gp_meta, "draw_seed", int, "gp.", required=False, default=0)
+    check_int(f"{JSON_NAME}.gp.draw_seed", draw_seed, 0, 2**32 - 1)
+    # models written before the CV calibration: "none"
+    cal = _field(gp_meta, "variance_calibration", str, "gp.", required=False, default="none")
+    provenance = _field(meta, "provenance", dict, required=False, default={})
+    ids = _field(provenance, "training_sample_ids", list, "provenance.", required=False)
+    if ids is not None and not all(isinstance(s, str) for s in ids):
+        raise InputError(f"{JSON_NAME}.provenance.training_sample_ids", _short(ids), "null or a list of strings")
+    for key in ("spec_fingerprint", "git_commit"):     # read by 'twin evaluate'
+        _field(provenance, key, str, "provenance.", required=False)
+    arrays_meta = _field(meta, "arrays", dict)
+    recorded = _field(arrays_meta, "sha256", str, "arrays.")
     npz = p / NPZ_NAME
     if not npz.is_file():
         raise InputError("model", where, f"a model directory holding {NPZ_NAME}")
-    digest = sha256_file(npz)
-    if digest != (meta.get("arrays") or {}).get("sha256"):
+    if sha256_file(npz) != recorded:
         raise InputError(f"{NPZ_NAME}", "checksum mismatch",
                          f"the SHA-256 recorded in {JSON_NAME} (the arrays were changed or belong to another model)")
-    try:
-        with np.load(npz, allow_pickle=False) as z:
-            a = {k: z[k] for k in z.files}
-    except ValueError as exc:
-        raise InputError(f"{NPZ_NAME}", where, f"plain numeric arrays without pickled objects ({exc})") from None
-    n = int(meta.get("n_train", -1))
+    a = _read_npz(npz)
     shapes = {"X_train": (n, N_INPUTS), "Y_train": (n, N_OUTPUTS), "alpha": (n, N_OUTPUTS), "b": (N_OUTPUTS,),
               "x_mean": (N_INPUTS,), "x_scale": (N_INPUTS,), "x_categorical": (N_INPUTS,),
               "y_mean": (N_OUTPUTS,), "y_scale": (N_OUTPUTS,), "y_categorical": (N_OUTPUTS,),
               "gamma": (N_OUTPUTS,), "sig2": (N_OUTPUTS,)}
     for k, shape in shapes.items():
-        if k not in a:
-            raise InputError(f"{NPZ_NAME}:{k}", None, "present (required array missing)")
-        if a[k].shape != shape:
-            raise InputError(f"{NPZ_NAME}:{k}", f"shape {a[k].shape}", f"shape {shape} (n_train = {n})")
-        if a[k].dtype != bool and not np.all(np.isfinite(a[k])):
-            raise InputError(f"{NPZ_NAME}:{k}", "non-finite values", "finite numbers")
+        _check_array(a, k, shape, f"n_train = {n}", flags=k.endswith("_categorical"))
     if np.any(a["x_scale"] <= 0) or np.any(a["y_scale"] <= 0) or np.any(a["gamma"] <= 0) or np.any(a["sig2"] <= 0):
         raise InputError(f"{NPZ_NAME}", "non-positive scale, gamma or sig2", "positive values")
     est = LSSVMRegressor(kernel_convention=conv)
-    est.x_std_ = Standardiser(a["x_mean"], a["x_scale"], a["x_categorical"].astype(bool))
-    est.y_std_ = Standardiser(a["y_mean"], a["y_scale"], a["y_categorical"].astype(bool))
+    est.x_std_ = Standardiser(a["x_mean"], a["x_scale"], a["x_categorical"])
+    est.y_std_ = Standardiser(a["y_mean"], a["y_scale"], a["y_categorical"])
     est.gamma_, est.sig2_, est.alpha_, est.b_ = a["gamma"], a["sig2"], a["alpha"], a["b"]
     est.X_fit_ = est.x_std_.transform(a["X_train"])
     est.n_outputs_, est.n_features_in_, est._y_1d = N_OUTPUTS, N_INPUTS, False
-    lo = meta.get("lssvm", {}).get("loo_mse_standardised")
-    if lo is not None:
-        est.loo_mse_ = np.asarray(lo, dtype=float)
-    gp_meta = meta.get("gp") or {}
-    nd = gp_meta.get("n_draws")
-    if nd is not None and (isinstance(nd, bool) or not isinstance(nd, int) or nd < 64):
-        raise InputError(f"{JSON_NAME}.gp.n_draws", nd, "an integer >= 64")
+    if loo is not None:
+        est.loo_mse_ = np.asarray(loo, dtype=float)
     gp_arrays = None
-    if gp_meta.get("present"):
-        keys = ("gp_signal_var", "gp_length_scales", "gp_noise_var")
-        missing = [k for k in keys if k not in a]
+    if gp_present:
+        shapes = {"gp_signal_var": (N_OUTPUTS,), "gp_length_scales": (N_OUTPUTS, N_INPUTS),
+                  "gp_noise_var": (N_OUTPUTS,)}
+        missing = [k for k in shapes if k not in a]
         if missing:
             raise InputError(f"{NPZ_NAME}:{missing[0]}", None, "present (the model says it has a GP)")
-        for k, shape in zip(keys, ((N_OUTPUTS,), (N_OUTPUTS, N_INPUTS), (N_OUTPUTS,))):
-            if a[k].shape != shape:
-                raise InputError(f"{NPZ_NAME}:{k}", f"shape {a[k].shape}", f"shape {shape}")
-        gp_arrays = {k: a[k] for k in keys}
-        cal = gp_meta.get("variance_calibration", "none")   # models written before the CV calibration: none
         allowed = CALIBRATIONS if version >= 2 else ("none", "cv")
         if cal not in allowed:
             raise InputError(f"{JSON_NAME}.gp.variance_calibration", cal,
@@ -231,9 +245,11 @@ def load_model(path: str | Path | None = None) -> Twin:
         for k in needed:
             if k not in a:
                 raise InputError(f"{NPZ_NAME}:{k}", None, f"present (the model says its GP calibration is {cal!r})")
-            gp_arrays[k] = a[k]
-    twin = Twin(est, a["X_train"], a["Y_train"], gp_arrays, meta.get("provenance"),
-                n_draws=gp_meta.get("n_draws"), draw_seed=int(gp_meta.get("draw_seed", 0)))
+            shapes[k] = (N_OUTPUTS, N_OUTPUTS) if k == "gp_error_correlation" else (N_OUTPUTS,)
+        for k, shape in shapes.items():      # values (positive, a correlation ...) are checked by GPTwin.from_arrays
+            _check_array(a, k, shape, "")
+        gp_arrays = {k: a[k] for k in shapes}
+    twin = Twin(est, a["X_train"], a["Y_train"], gp_arrays, provenance, n_draws=nd, draw_seed=draw_seed)
     twin.metadata = meta
     twin.load_warnings = load_warnings
     for w in load_warnings:
@@ -241,6 +257,61 @@ def load_model(path: str | Path | None = None) -> Twin:
     return twin
 
 
+_KINDS = {dict: "an object", list: "a list", str: "a string", bool: "true or false", int: "an integer"}
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _field(obj: dict, key: str, kind: type, prefix: str = "", required: bool = True, default: Any = None) -> Any:
+    """``obj[key]`` of JSON type ``kind`` (int: an integer, bool refused), else InputError naming
+    ``model.json.<prefix><key>``. An optional field may be missing or null (then ``default``)."""
+    name = f"{JSON_NAME}.{prefix}{key}"
+    v = obj.get(key)
+    if v is None:
+        if required:
+            raise InputError(name, None, f"{_KINDS[kind]} (a required field{' is missing' if key not in obj else ''})")
+        return default
+    if not (_is_int(v) if kind is int else isinstance(v, kind)):
+        raise InputError(name, _short(v), _KINDS[kind] + ("" if required else " or null"))
+    return v
+
+
+def _read_npz(npz: Path) -> dict[str, np.ndarray]:
+    """All arrays of ``arrays.npz`` (no pickle); anything but a readable NPZ archive is an InputError."""
+    try:
+        z = np.load(npz, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise InputError(f"{NPZ_NAME}", str(npz), "an NPZ archive of named arrays (np.savez), not a single array")
+        with z:
+            return {k: z[k] for k in z.files}
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"{NPZ_NAME}", str(npz), f"plain numeric arrays without pickled objects ({exc})") from None
+
+
+def _check_array(a: dict[str, np.ndarray], k: str, shape: tuple[int, ...], note: str, flags: bool = False) -> None:
+    """Array ``k`` present, of ``shape``, floating point and finite (``flags``: boolean)."""
+    if k not in a:
+        raise InputError(f"{NPZ_NAME}:{k}", None, "present (required array missing)")
+    if a[k].shape != shape:
+        raise InputError(f"{NPZ_NAME}:{k}", f"shape {a[k].shape}", f"shape {shape}" + (f" ({note})" if note else ""))
+    if flags:
+        if a[k].dtype != np.bool_:
+            raise InputError(f"{NPZ_NAME}:{k}", f"dtype {a[k].dtype}", "dtype bool")
+    elif a[k].dtype.kind != "f":
+        raise InputError(f"{NPZ_NAME}:{k}", f"dtype {a[k].dtype}", "a floating-point dtype (float64)")
+    elif not np.all(np.isfinite(a[k])):
+        raise InputError(f"{NPZ_NAME}:{k}", "non-finite values", "finite numbers")
+
+
 def _short(v: Any) -> Any:
+    """``v`` itself if its repr is short, else the first 117 characters of its repr (for error messages)."""
     s = repr(v)
-    return s if len(s) < 120 else s[:117] + "..."
+    return v if len(s) < 120 else s[:117] + "..."

@@ -9,7 +9,8 @@ import pytest
 from rail_cli import main
 from rail_twin.synthetic import write_campaign_dataset
 
-SUMMARY = {"n", "agreement", "false_negative_rate", "false_positive_rate", "r2_DF_EN", "coverage_90"}
+# the JSON line of 'twin evaluate', exactly these keys in this order (issue: models as files)
+SUMMARY = ("n", "agreement", "false_negative_rate", "false_positive_rate", "r2_DF_EN", "coverage_90")
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +50,7 @@ def test_train_then_evaluate_json(model, datasets, capsys):
     assert main(["twin", "evaluate", str(datasets / "test"), "--model", str(model), "--json"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     res = json.loads(lines[-1])
-    assert SUMMARY <= set(res)
+    assert set(res) == set(SUMMARY) and tuple(res) == SUMMARY and len(lines) == 1
     assert res["n"] == 40
     assert 0.0 <= res["agreement"] <= 1.0 and 0.0 <= res["coverage_90"] <= 1.0
     assert res["r2_DF_EN"] > 0.5     # the synthetic world is smooth; 60 training samples suffice
@@ -58,6 +59,8 @@ def test_train_then_evaluate_json(model, datasets, capsys):
             "twin_reliability.png"} <= {p.name for p in report.iterdir()}
     saved = json.loads((report / "metrics.json").read_text())
     assert saved["n"] == 40 and set(saved["r2"]) >= {"YQ_w1R", "SumY_ws4"}
+    assert {k: saved[k] for k in SUMMARY} == res          # the full metrics are in metrics.json
+    assert {"n_ok", "coverage", "events", "warnings"} <= set(saved)
 
 
 def test_the_model_names_its_dataset_relative_to_itself(model, datasets):
@@ -71,7 +74,7 @@ def test_evaluate_human_output_ends_with_summary_line(model, datasets, capsys, t
     assert main(["twin", "evaluate", str(datasets / "test"), "--model", str(model), "--no-report"]) == 0
     out = capsys.readouterr().out.strip().splitlines()
     assert out[0].startswith("40 samples") and "agreement" in out[1] and "coverage" in out[3]
-    assert set(json.loads(out[-1])) == SUMMARY
+    assert tuple(json.loads(out[-1])) == SUMMARY
     assert not any("figures" in line for line in out)
 
 
@@ -95,6 +98,15 @@ def test_bad_inputs_exit_2_and_write_nothing(datasets, tmp_path, capsys):
     assert main(["twin", "train", str(datasets / "train"), "--out", str(tmp_path / "file")]) == 2
     assert main(["twin", "evaluate", str(datasets / "test"), "--model", str(tmp_path)]) == 2
     assert "model.json" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("seed", ["-1", str(2**32)])
+def test_seed_outside_numpys_range_exits_2_before_reading(seed, tmp_path, capsys):
+    # the dataset does not exist: the seed is checked first, so the error names it
+    assert main(["twin", "train", str(tmp_path / "missing"), "--out", str(tmp_path / "m"), "--seed", seed]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--seed" in err[0] and seed in err[0] and "[0, 4294967295]" in err[0]
+    assert not (tmp_path / "m").exists()
 
 
 def test_rows_without_mb_results_are_skipped(tmp_path):

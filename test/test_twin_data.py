@@ -139,14 +139,18 @@ def test_model_records_the_dataset_provenance(split_model, campaign):
     np.testing.assert_array_equal(lo, head.X.min(axis=0))
 
 
-def test_evaluate_uses_the_held_out_rest_and_counts_flange_climbs(split_model, campaign, capsys):
+def test_evaluate_uses_the_held_out_rest_and_counts_flange_climbs(split_model, campaign, capsys, tmp_path):
     from rail_twin.model_io import load_model
 
     capsys.readouterr()
-    assert main(["twin", "evaluate", str(campaign), "--model", str(split_model), "--json", "--no-report"]) == 0
+    report = tmp_path / "report"
+    assert main(["twin", "evaluate", str(campaign), "--model", str(split_model), "--json",
+                 "--report", str(report)]) == 0
     cap = capsys.readouterr()
-    res = json.loads(cap.out.strip().splitlines()[-1])
-    assert {"n", "agreement", "false_negative_rate", "false_positive_rate", "r2_DF_EN", "coverage_90"} <= set(res)
+    line = json.loads(cap.out.strip().splitlines()[-1])
+    assert tuple(line) == ("n", "agreement", "false_negative_rate", "false_positive_rate", "r2_DF_EN", "coverage_90")
+    res = json.loads((report / "metrics.json").read_text())     # every metric
+    assert {k: res[k] for k in line} == line
     data = read_campaign(campaign)
     rest = data.select(data.index >= 30, data.censored_index >= 30)
     assert res["n_training_samples_excluded"] == 28
@@ -182,11 +186,9 @@ def test_evaluate_warns_when_the_physics_commit_differs(split_model, campaign, t
     assert main(["twin", "evaluate", str(other), "--model", str(split_model), "--json"]) == 0
     cap = capsys.readouterr()
     assert "warning: the dataset was computed by git commit 000000000000" in cap.err
-    res = json.loads(cap.out.strip().splitlines()[-1])
+    res = json.loads((tmp_path / "_report" / "twin" / "metrics.json").read_text())
     assert len(res["warnings"]) == 1 and res["dataset_git_commit"] == "0" * 40
     assert res["n_training_samples_excluded"] == 28          # same spec fingerprint: still the held-out rest
-    report = tmp_path / "_report" / "twin"
-    assert json.loads((report / "metrics.json").read_text())["warnings"] == res["warnings"]
 
 
 def test_evaluate_refuses_when_only_training_samples_remain(campaign, fast_training, tmp_path, capsys):

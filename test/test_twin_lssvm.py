@@ -8,7 +8,7 @@ from scipy import linalg
 from rail_core.errors import InputError
 from rail_twin.kernels import kernel_factor, rbf, sq_distances
 from rail_twin.lssvm import LSSVMRegressor, loo_mse, solve_dual
-from rail_twin.standardise import fit_inputs, fit_outputs
+from rail_twin.standardise import Standardiser, fit_inputs, fit_outputs
 from rail_twin.tuning import tune
 
 FAST_TUNING = {"n_global": 16, "nm_maxfev": 40}
@@ -92,6 +92,32 @@ def test_lssvmlab_standardisation_rule():
     sy = fit_outputs(X[:, :1])
     assert sy.scale[0] == pytest.approx(X[:, 0].std(ddof=0))
     np.testing.assert_allclose(sy.inverse(sy.transform(X[:, :1])), X[:, :1])
+
+
+def test_lssvmlab_binary_columns_map_to_minus_one_and_plus_one():
+    """prelssvm (LS-SVMlab 1.8) labels a column of exactly two distinct values binary before the
+    sqrt(N) categorical rule: the smaller value -> -1, the larger -> +1; continuous columns unchanged."""
+    rng = np.random.default_rng(4)
+    n = 60                                   # 2 < sqrt(60): the categorical rule alone would leave it unscaled
+    cont = rng.normal(3.0, 2.0, n)
+    X = np.stack([np.where(rng.random(n) < 0.3, 8.0, 3.0), cont, rng.integers(0, 5, n).astype(float)], axis=1)
+    sx = fit_inputs(X)
+    assert sx.categorical.tolist() == [False, False, True]
+    Z = sx.transform(X)
+    np.testing.assert_array_equal(Z[:, 0], np.where(X[:, 0] == 8.0, 1.0, -1.0))
+    np.testing.assert_array_equal(sx.inverse(Z)[:, 0], X[:, 0])
+    np.testing.assert_array_equal(Z[:, 2], X[:, 2])            # 5 values < sqrt(60): categorical, as before
+    # the continuous column: bit for bit the plain z-score (sample std), whatever its neighbours are
+    plain = Standardiser.fit(X, ddof=1, categorical_rule=False)
+    assert sx.mean[1] == plain.mean[1] and sx.scale[1] == plain.scale[1]
+    assert sx.mean[1] == pytest.approx(cont.mean(), rel=1e-14) and sx.scale[1] == pytest.approx(cont.std(ddof=1))
+    np.testing.assert_array_equal(Z[:, 1], (X[:, 1] - plain.mean[1]) / plain.scale[1])
+    # outputs follow the same labels (continuous ones with the population std), and so do few samples
+    sy = fit_outputs(X)
+    np.testing.assert_array_equal(sy.transform(X)[:, 0], Z[:, 0])
+    assert sy.scale[1] == Standardiser.fit(X, ddof=0, categorical_rule=False).scale[1]
+    few = fit_inputs(np.array([[3.0], [8.0], [8.0]]))         # N = 3: 2 >= sqrt(3), binary all the same
+    assert few.transform(np.array([[3.0], [8.0]])).ravel().tolist() == [-1.0, 1.0]
 
 
 def test_multi_output_equals_separate_fits_and_groups_share_factorisation():
