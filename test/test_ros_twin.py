@@ -383,6 +383,145 @@ def test_incomplete_stream_failed_ltd_run_and_bad_scenario(ros_node, model_dir) 
         tn.destroy_node()
 
 
+# ----------------------------------------------------------------------------- scenarios bound by id (pipelined runs)
+def _other_scenario(twin: Twin, sc: Scenario, sid: str) -> Scenario:
+    """``sc`` under another id with other wagons and speed (inside the training ranges): another run's scenario."""
+    lo, hi = twin.train_min, twin.train_max
+    trio = tuple(dataclasses.replace(w, payload_t=float(lo[4 * v + 1] + 0.8 * (hi[4 * v + 1] - lo[4 * v + 1])),
+                                     tare_t=float(lo[4 * v] + 0.3 * (hi[4 * v] - lo[4 * v])))
+                 for v, w in enumerate(sc.trio))
+    other = dataclasses.replace(sc, id=sid, trio=trio).with_operation(
+        target_speed_kmh=float(lo[13] + 0.8 * (hi[13] - lo[13])))
+    return Scenario.from_yaml(other.to_yaml())
+
+
+def _in_process_twin(ex, model_dir: Path, **params):
+    """A TwinNode spun by the test's executor (the caller ends it with :func:`_close`)."""
+    from rclpy.parameter import Parameter
+
+    from rail_ros.nodes.twin_node import TwinNode
+
+    tn = TwinNode(parameter_overrides=[Parameter("model", value=str(model_dir)),
+                                       *(Parameter(k, value=v) for k, v in params.items())])
+    ex.add_node(tn)
+    return tn
+
+
+def _close(ex, tn) -> None:
+    ex.remove_node(tn)
+    tn.destroy_node()
+
+
+def test_a_later_runs_scenario_changes_neither_the_stream_nor_the_summary_of_the_run(ros_node, model_dir) -> None:
+    """The pipelined campaign graph: run A's /scenario and stream, then run B's /scenario (other id, wagons and
+    speed) taken before A's /ltd/summary (DDS orders samples per writer and topic only). A's /twin/indexes after
+    B's scenario and A's /twin/summary are the library twin with A's inputs; run B then gets B's. With one
+    scenario slot A's indexes took B's inputs and A's summary was an ERROR (the held id was B's)."""
+    node, ex = ros_node
+    twin = load_model(model_dir)
+    a_sc = dataclasses.replace(_scenario(twin), id="pipelined-a")
+    b_sc = _other_scenario(twin, a_sc, "pipelined-b")
+    probe = Probe(node, ex)
+    tn = _in_process_twin(ex, model_dir, count_wait_s=5.0)
+    nc, m = a_sc.train.n_wagons, a_sc.train.middle_vehicle
+    names = coupling_names(nc)
+
+    def sample(run: str, peak_N: float, i: int) -> None:
+        f = np.full(nc, -1e4)
+        f[m - 2], f[m - 1] = -peak_N, -0.9 * peak_N                  # couplings m-1 and m
+        probe.couplings.publish(msgs.joint_state(names, np.zeros(nc), np.zeros(nc), f, i * 10**6, run))
+
+    def indexes_at(front_N: float) -> JointState | None:
+        got = [mm for _, mm in probe.indexes if mm.position[list(mm.name).index("lcf_front_N")] == front_N]
+        return got[-1] if got else None
+
+    try:
+        assert probe.connected(), "probe and twin_node did not match"
+        probe.scenario.publish(String(data=a_sc.to_yaml()))
+        assert spin_until(ex, lambda: tn.scenario is not None and tn.scenario.id == a_sc.id, 10.0)
+        for i in range(3):
+            sample("run-a", 2e5, i)
+        assert spin_until(ex, lambda: indexes_at(2e5) is not None, 20.0)
+        probe.scenario.publish(String(data=b_sc.to_yaml()))           # run B's, before run A's summary
+        assert spin_until(ex, lambda: tn.scenario.id == b_sc.id, 10.0)
+        sample("run-a", 3e5, 3)                                       # a new peak of A after B's scenario
+        assert spin_until(ex, lambda: indexes_at(3e5) is not None, 20.0)
+        probe.ltd_summary("run-a", a_sc, 4, {"lcf_front_N": 3.1e5, "lcf_rear_N": 2.8e5}, 4 * 10**6)
+        assert spin_until(ex, lambda: len(tn.summaries) == 1, 20.0)
+        for i in range(2):                                            # run B, adopted after A's summary
+            sample("run-b", 2.5e5, i)
+        probe.ltd_summary("run-b", b_sc, 2, {"lcf_front_N": 2.6e5, "lcf_rear_N": 2.4e5}, 2 * 10**6)
+        assert spin_until(ex, lambda: len(tn.summaries) == 2, 20.0)
+    finally:
+        _close(ex, tn)
+    col = list(indexes_at(3e5).name).index("DF_EN")
+    _, a_stream, _ = _library(twin, a_sc, 3e5, 0.9 * 3e5)
+    _, b_stream, _ = _library(twin, b_sc, 3e5, 0.9 * 3e5)
+    assert a_stream.df_en != b_stream.df_en                           # the two scenarios' inputs differ
+    assert indexes_at(3e5).position[col] == a_stream.df_en
+    a, b = tn.summaries
+    assert a.ok and a.run_id == "run-a" and a.scenario_id == a_sc.id, a.message
+    _, one, d = _library(twin, a_sc, 3.1e5, 2.8e5)
+    assert (a.values["DF_N"], a.values["DF_Ph"], a.values["DF_EN"]) == (one.df_n, one.df_ph, one.df_en)
+    assert a.values["P_derail"] == d.derail.p[0]
+    for k, name in enumerate(EN_INDEX_NAMES):
+        assert a.values[name] == (one.indexes[k] * 1e3 if name.startswith("SumY") else one.indexes[k]), name
+    assert (a.values["streamed_lcf_front_N"], a.values["streamed_lcf_rear_N"]) == (3e5, 0.9 * 3e5)
+    assert b.ok and b.run_id == "run-b" and b.scenario_id == b_sc.id, b.message
+    _, one_b, _ = _library(twin, b_sc, 2.6e5, 2.4e5)
+    assert b.values["DF_EN"] == one_b.df_en != one.df_en
+
+
+def test_a_summary_waits_for_the_scenario_it_names(ros_node, model_dir) -> None:
+    """An /ltd/summary naming a scenario that has not come (its /scenario overtaken) waits for it and is answered
+    with it when it comes, not with the scenario held; one naming a scenario that never comes is an ERROR naming
+    the id once none came for count_wait_s. With one scenario slot both were answered at once, with an ERROR."""
+    from rail_ros.nodes.twin_node import MAX_SCENARIOS
+
+    node, ex = ros_node
+    twin = load_model(model_dir)
+    held = dataclasses.replace(_scenario(twin), id="held")
+    late = _other_scenario(twin, held, "late")
+    wait_s = 3.0
+    probe = Probe(node, ex)
+    tn = _in_process_twin(ex, model_dir, count_wait_s=wait_s)
+    try:
+        assert probe.connected(), "probe and twin_node did not match"
+        probe.scenario.publish(String(data=held.to_yaml()))
+        assert spin_until(ex, lambda: tn.scenario is not None and tn.scenario.id == held.id, 10.0)
+        probe.ltd_summary("run-late", late, 0, {"lcf_front_N": 2e5, "lcf_rear_N": 1.5e5}, 10)
+        assert spin_until(ex, lambda: bool(tn.summaries) or (tn.run is not None and tn.run.ltd is not None), 10.0)
+        assert not tn.summaries, tn.summaries[0].message                # waits for 'late'
+        t0 = time.monotonic()
+        probe.scenario.publish(String(data=late.to_yaml()))
+        assert spin_until(ex, lambda: len(tn.summaries) == 1, 20.0)
+        answered_s = time.monotonic() - t0
+        t1 = time.monotonic()
+        probe.ltd_summary("run-never", dataclasses.replace(held, id="never-sent"), 0,
+                          {"lcf_front_N": 2e5, "lcf_rear_N": 1.5e5}, 11)
+        assert spin_until(ex, lambda: len(tn.summaries) == 2, 20.0)
+        waited_s = time.monotonic() - t1
+        assert spin_until(ex, lambda: bool(probe.summaries) and probe.summaries[-1].header.frame_id == "run-never",
+                          10.0)
+        for k in range(MAX_SCENARIOS):                                # the recent ones are kept, a bounded number
+            probe.scenario.publish(String(data=dataclasses.replace(held, id=f"filler-{k}").to_yaml()))
+            assert spin_until(ex, lambda: tn.scenario.id == f"filler-{k}", 10.0)
+    finally:
+        _close(ex, tn)
+    assert list(tn.scenarios) == [f"filler-{k}" for k in range(MAX_SCENARIOS)]      # 'held', 'late' dropped
+    s, never = tn.summaries
+    assert s.ok and s.run_id == "run-late" and s.scenario_id == late.id, s.message
+    assert answered_s < wait_s                                        # by the scenario, not by the wait running out
+    _, one, d = _library(twin, late, 2e5, 1.5e5)
+    assert s.values["DF_EN"] == one.df_en and s.values["P_derail"] == d.derail.p[0]
+    _, with_held, _ = _library(twin, held, 2e5, 1.5e5)
+    assert with_held.df_en != one.df_en
+    assert not never.ok and never.run_id == "run-never" and never.scenario_id == "never-sent"
+    assert "no valid /scenario with id 'never-sent' (none came for 3 s" in never.message and "DF_EN" not in never.values
+    assert waited_s >= wait_s
+    assert decode("/twin/summary", probe.summaries[-1]) == dataclasses.replace(never, source="/twin/summary")
+
+
 def test_replaying_the_committed_bag_reassesses_the_run_with_another_model(tmp_path, ros_node, model_dir) -> None:
     """bags/reference_10hz played into twin_node: the recorded run judged by this model at the recorded peaks."""
     from rail_ros.bag import read_bag

@@ -4,26 +4,43 @@ While a run streams ``/ltd/couplings`` the node keeps the running peak LCF
 (compression magnitude, LCF = max(0, -force)) of every coupling; the couplings
 m-1 and m of the middle vehicle m (vehicle 21 for the default train: couplings
 20 and 21) give the twin inputs ``lcf_front_kN`` and ``lcf_rear_kN``, the other
-14 come from the latched ``/scenario`` (parsed once per scenario message). The
-subscription callback only updates the peaks (a vectorised running minimum of
-the forces, no allocation); a wall-clock timer at ``publish_rate_hz`` runs the
-deterministic twin (:meth:`rail_twin.twin.Twin.predict_one`, ~20 us) when a peak
-changed and publishes ``/twin/indexes``; P(derail) (GP, ~4 ms) is refreshed at most
+14 come from a ``/scenario`` (parsed once per message; the recent valid ones are
+kept by id, see "Scenarios" below). The subscription callback only updates the
+peaks (a vectorised running minimum of the forces, no allocation); a wall-clock
+timer at ``publish_rate_hz`` runs the deterministic twin
+(:meth:`rail_twin.twin.Twin.predict_one`, ~20 us) when a peak changed and
+publishes ``/twin/indexes``; P(derail) (GP, ~4 ms) is refreshed at most
 ``derail_rate_hz``. When the run's ``/ltd/summary`` has come and every sample it
 announces has been taken (or ``count_wait_s`` ran out), the node publishes
 ``/twin/summary``: the twin at the refined LTD peaks of the summary
 (``lcf_front_N``, ``lcf_rear_N``; the streamed peaks if the summary lacks them),
 the 20 indexes (SumY in N), DF_N, DF_Ph, DF_EN, P_derail and the inputs outside
 the training ranges. Header ``frame_id`` = run id; stamps = simulation time.
+
+Scenarios: DDS keeps the order of one writer's samples on one topic, never across
+topics, and in the pipelined campaign graph run k+1's ``/scenario`` can be taken
+before run k's ``/ltd/summary`` (docs/campaign.md "Through the ROS node graph";
+the rules of rail_ros.assessor.ConcurrentAssessor). So nothing here depends on
+the order across topics. The latest ``MAX_SCENARIOS`` valid scenarios are kept
+by id (a later one of the same id replaces it; an invalid one whose id can be
+read removes that id). A run binds the latest valid scenario when it is adopted
+(the next one if none is held then): its middle vehicle and the inputs of its
+``/twin/indexes``, which a later ``/scenario`` leaves alone. The summary always
+uses the scenario whose id the ``/ltd/summary`` names (bound to the run then, also
+for the last ``/twin/indexes``); if it has not come, the summary waits for it as
+for missing samples (until none came for ``count_wait_s``), then is an ERROR
+naming the id.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Any
 
 import numpy as np
 import rail_assess.en14363  # noqa: F401  (imported at start: the twin's ratio limits read it on first use)
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -44,6 +61,7 @@ from ..summary import RunSummary, decode, encode
 from ..topics import EN_INDEX_NAMES, TOPICS, coupling_names
 
 MAX_REPORTED_RUNS = 5
+MAX_SCENARIOS = 16            # recent valid /scenario messages kept by id (the oldest is dropped)
 LCF_FRONT, LCF_REAR = INPUT_NAMES.index("lcf_front_kN"), INPUT_NAMES.index("lcf_rear_kN")
 SUMY_OUT = [k for k, n in enumerate(OUTPUT_NAMES) if n.startswith("SumY_")]
 # the twin's output order is the ROS index order (YQ_*, dQQ_*, SumY_*): one check at import
@@ -62,6 +80,31 @@ def scenario_inputs(sc: Scenario) -> np.ndarray:
     return Twin.input_vector(values)
 
 
+def declared_id(text: str) -> str | None:
+    """The ``id`` an (invalid) /scenario message declares, None if it cannot be read."""
+    try:
+        d = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return None
+    sid = d.get("id") if isinstance(d, dict) else None
+    return str(sid) if isinstance(sid, (str, int)) else None
+
+
+@dataclasses.dataclass(frozen=True)
+class ScenarioInputs:
+    """A valid /scenario and what the twin takes from it: the 14 inputs, the middle vehicle's couplings."""
+
+    scenario: Scenario
+    x: np.ndarray             # (16,) twin inputs, the two LCFs 0 (scenario_inputs)
+    front: int                # 0-based index of coupling m-1 in the stream (m: middle vehicle)
+    rear: int                 # 0-based index of coupling m
+
+    @classmethod
+    def of(cls, sc: Scenario) -> "ScenarioInputs":
+        m = sc.train.middle_vehicle
+        return cls(sc, scenario_inputs(sc), m - 2, m - 1)
+
+
 def index_values(indexes: np.ndarray) -> dict[str, float]:
     """The 20 twin outputs under their ROS names, SI (SumY kN -> N)."""
     out = {n: float(v) for n, v in zip(EN_INDEX_NAMES, indexes)}
@@ -75,6 +118,8 @@ class _Run:
 
     def __init__(self, run_id: str) -> None:
         self.run_id = run_id
+        self.inputs: ScenarioInputs | None = None      # bound at adoption; the named scenario at the summary
+        self.x = np.zeros(N_INPUTS)                   # the run's own input vector (LCFs set before each use)
         self.min_force_N: np.ndarray | None = None   # running minimum of each coupling force (<= 0), N
         self.n_samples = 0
         self.n_bad = 0
@@ -88,6 +133,12 @@ class _Run:
         self.ltd: RunSummary | None = None
         self.ltd_arrived_s = 0.0
         self.last_sample_s = 0.0                      # monotonic time of the latest coupling sample
+
+    def bind(self, inputs: ScenarioInputs | None) -> None:
+        """Take the scenario inputs (a copy of the vector: the stream writes its LCFs in place)."""
+        self.inputs = inputs
+        if inputs is not None:
+            self.x = inputs.x.copy()
 
 
 class TwinNode(RunSummaryNode):
@@ -116,9 +167,8 @@ class TwinNode(RunSummaryNode):
         self.twin.predict_one(mid)
         if self.twin.has_gp:
             self.twin.predict_distribution(mid[None, :])
-        self.scenario: Scenario | None = None
-        self._x = np.zeros(N_INPUTS)
-        self._front = self._rear = -1                  # indexes of couplings m-1 and m in the stream
+        self.scenario: Scenario | None = None           # the latest valid /scenario (None after an invalid one)
+        self.scenarios: dict[str, ScenarioInputs] = {}  # recent valid ones by id, oldest first
         self.run: _Run | None = None
         self.done_runs: set[str] = set()
         self.ignored: dict[str, int] = {}
@@ -154,16 +204,30 @@ class TwinNode(RunSummaryNode):
     # -- inputs
     def _on_scenario(self, msg: String) -> None:
         try:
-            sc = Scenario.from_yaml(msg.data, where="/scenario")
-            x = scenario_inputs(sc)
+            inputs = ScenarioInputs.of(Scenario.from_yaml(msg.data, where="/scenario"))
         except InputError as exc:
             self.scenario = None
+            sid = declared_id(msg.data)
+            if sid is not None:                         # the latest of this id is invalid: no older one stands in
+                self.scenarios.pop(sid, None)
             self.get_logger().error(f"/scenario: {exc}")
             return
-        m = sc.train.middle_vehicle
-        self.scenario, self._x = sc, x
-        self._front, self._rear = m - 2, m - 1          # couplings m-1 and m, 0-based
+        sc, m = inputs.scenario, inputs.scenario.train.middle_vehicle
+        self._keep(inputs)
         self.get_logger().info(f"scenario {sc.id!r}: LCF of couplings {m - 1} and {m} (vehicle {m})")
+        run = self.run
+        if run is not None and run.inputs is None:
+            run.bind(inputs)                            # a run adopted before any valid scenario takes the next
+        if run is not None and run.ltd is not None and run.ltd.scenario_id == sc.id:
+            self._try_finish()                          # its summary waited for this scenario
+
+    def _keep(self, inputs: ScenarioInputs) -> None:
+        """The latest valid scenario, also kept by id (the newest of an id replaces it; at most MAX_SCENARIOS)."""
+        self.scenario = inputs.scenario
+        self.scenarios.pop(inputs.scenario.id, None)
+        self.scenarios[inputs.scenario.id] = inputs
+        while len(self.scenarios) > MAX_SCENARIOS:
+            del self.scenarios[next(iter(self.scenarios))]
 
     def _follow(self, run_id: str) -> _Run | None:
         """The state of run ``run_id`` if the node follows it (adopting it when free), else None."""
@@ -172,6 +236,7 @@ class TwinNode(RunSummaryNode):
         wanted = str(self.params["run_id"])
         if self.run is None and run_id not in self.done_runs and (not wanted or run_id == wanted):
             self.run = _Run(run_id)
+            self.run.bind(self.scenarios.get(self.scenario.id) if self.scenario is not None else None)
             return self.run
         n = self.ignored.get(run_id, 0)
         self.ignored[run_id] = n + 1
@@ -188,7 +253,7 @@ class TwinNode(RunSummaryNode):
         f = np.frombuffer(msg.effort, dtype=np.float64) if len(msg.effort) else np.empty(0)
         if run.min_force_N is None:
             if f.size == 0 or list(msg.name) != coupling_names(f.size) or (
-                    self.scenario is not None and f.size != self.scenario.train.n_wagons):
+                    run.inputs is not None and f.size != run.inputs.scenario.train.n_wagons):
                 return self._bad(run, msg, f.size)
             run.min_force_N = np.zeros(f.size)        # LCF = -min(0, force): starts at 0
         elif f.size != run.min_force_N.size:
@@ -204,7 +269,7 @@ class TwinNode(RunSummaryNode):
     def _bad(self, run: _Run, msg: JointState, n: int) -> None:
         run.n_bad += 1
         if run.n_bad == 1:
-            want = self.scenario.train.n_wagons if self.scenario is not None else "the scenario's"
+            want = run.inputs.scenario.train.n_wagons if run.inputs is not None else "the scenario's"
             self.get_logger().error(f"/ltd/couplings of run {run.run_id!r}: {n} forces named {list(msg.name)[:3]}..., "
                                     f"expected {want} couplings c01..cNN; sample ignored")
 
@@ -223,9 +288,10 @@ class TwinNode(RunSummaryNode):
     # -- outputs
     def _lcf_N(self, run: _Run) -> tuple[float, float]:
         """Streamed peak LCF (N) at the front and rear of the middle vehicle."""
-        if run.min_force_N is None or self._front < 0 or self._rear >= run.min_force_N.size:
+        sc = run.inputs
+        if run.min_force_N is None or sc is None or sc.front < 0 or sc.rear >= run.min_force_N.size:
             return 0.0, 0.0
-        return -float(run.min_force_N[self._front]), -float(run.min_force_N[self._rear])
+        return -float(run.min_force_N[sc.front]), -float(run.min_force_N[sc.rear])
 
     def _on_timer(self) -> None:
         run = self.run
@@ -234,7 +300,7 @@ class TwinNode(RunSummaryNode):
         if run.ltd is not None:
             self._try_finish()
             return
-        if self.scenario is None or run.min_force_N is None:
+        if run.inputs is None or run.min_force_N is None:
             return
         if run.changed:
             self._publish_indexes(run)
@@ -255,7 +321,7 @@ class TwinNode(RunSummaryNode):
             # run's samples): not published, not counted, so the summary's count is what a subscriber could get
             run.published_lcf = lcf
             return
-        x = self._x
+        x = run.x
         x[LCF_FRONT], x[LCF_REAR] = lcf[0] / KN, lcf[1] / KN
         try:
             one = self.twin.predict_one(x)
@@ -278,10 +344,13 @@ class TwinNode(RunSummaryNode):
         assert run is not None and run.ltd is not None
         want = int(run.ltd.counts.get("/ltd/couplings", 0))
         complete = run.n_samples + run.n_bad >= want
+        named = self.scenarios.get(run.ltd.scenario_id)
         idle = time.monotonic() - max(run.ltd_arrived_s, run.last_sample_s)   # samples still coming: wait on
-        if not complete and idle < float(self.params["count_wait_s"]):
-            return
-        if run.changed and self.scenario is not None and run.min_force_N is not None:
+        if not (complete and (named is not None or not run.ltd.ok)) and idle < float(self.params["count_wait_s"]):
+            return                                      # (a failed LTD run needs no scenario)
+        if named is not None:
+            run.bind(named)                             # the summary's scenario, whatever came since adoption
+        if run.changed and run.inputs is not None and run.min_force_N is not None:
             self._publish_indexes(run)                  # the stream ends at the final streamed peaks
         s = self._summary(run, want, complete)
         self._pub_summary.publish(msgs.diagnostic_array([encode(s, self.get_name())], s.stamp_ns, s.run_id))
@@ -298,10 +367,10 @@ class TwinNode(RunSummaryNode):
         assert ltd is not None
         counts = {"/twin/indexes": run.n_indexes}
         labels = {"stream_complete": "true" if complete else "false"}
-        sc = self.scenario
+        inputs = self.scenarios.get(ltd.scenario_id)     # the scenario the summary names (bound to the run)
         streamed = self._lcf_N(run)
         base = {"n_coupling_samples": float(run.n_samples)}
-        if sc is not None:                               # the middle vehicle's couplings are known
+        if run.inputs is not None:                       # the middle vehicle's couplings are known
             base.update(streamed_lcf_front_N=streamed[0], streamed_lcf_rear_N=streamed[1])
 
         def failed(why: str) -> RunSummary:
@@ -310,14 +379,15 @@ class TwinNode(RunSummaryNode):
 
         if not ltd.ok:
             return failed(f"the LTD run failed ({ltd.message[:200]}): no twin prediction")
-        if sc is None or sc.id != ltd.scenario_id:
-            return failed(f"no valid /scenario with id {ltd.scenario_id!r}: no twin prediction")
+        if inputs is None:
+            return failed(f"no valid /scenario with id {ltd.scenario_id!r} (none came for "
+                          f"{self.params['count_wait_s']:g} s after the LTD summary): no twin prediction")
         front, rear = ltd.values.get("lcf_front_N"), ltd.values.get("lcf_rear_N")
         if front is not None and rear is not None and math.isfinite(front) and math.isfinite(rear):
             lcf, labels["lcf_source"] = (float(front), float(rear)), "/ltd/summary"
         else:
             lcf, labels["lcf_source"] = streamed, "/ltd/couplings"
-        x = self._x.copy()
+        x = inputs.x.copy()
         x[LCF_FRONT], x[LCF_REAR] = lcf[0] / KN, lcf[1] / KN
         try:
             one = self.twin.predict_one(x)
@@ -339,7 +409,8 @@ class TwinNode(RunSummaryNode):
             msg += f"; extrapolating in {', '.join(flagged)}"
         if not complete:
             msg += f"; /ltd/couplings {run.n_samples} of {want} samples: none came for {self.params['count_wait_s']:g} s"
-        return RunSummary("/twin/summary", run.run_id, sc.id, True, msg, counts, values, labels, ltd.stamp_ns)
+        return RunSummary("/twin/summary", run.run_id, ltd.scenario_id, True, msg, counts, values, labels,
+                          ltd.stamp_ns)
 
 
 def main(args: list[str] | None = None) -> None:
