@@ -310,18 +310,25 @@ def test_shipped_model_is_the_committed_training_set_and_fits_it():
 def test_shipped_model_on_the_committed_existing_wagon_hold_out():
     """Generalisation, issue 11 sec. 5: the shipped twin (trained on random wagons) on 100 samples of
     existing wagon types from our own MB (campaigns/twin-holdout.yaml, committed beside the model; no
-    sample seen in training). Bounds well below what was measured (docs/twin.md: R2 DF_EN 0.960,
-    coverage 50/90/95 % 50.9/92.6/97.6 %), so they catch a broken model or calibration, not noise."""
+    sample seen in training), both of one MB physics commit. Bounds below what was measured
+    (docs/twin.md: R2 DF_EN 0.959, DF_N 0.964, coverage 50/90/95 % 52.9/92.8/97.0 %, agreement 100 %),
+    so they catch a broken model or calibration, or data of other physics, not noise."""
     from rail_twin.dataset import read_campaign
     from rail_twin.evaluate import evaluate
     from rail_twin.model_io import SHIPPED_MODEL
 
     data = read_campaign(SHIPPED_MODEL.parent / "twin-holdout.parquet")
-    assert data.meta["fingerprint"] != json.loads((SHIPPED_MODEL / "model.json").read_text())[
-        "provenance"]["spec_fingerprint"]                   # another family than the training one
+    prov = json.loads((SHIPPED_MODEL / "model.json").read_text())["provenance"]
+    assert data.meta["fingerprint"] != prov["spec_fingerprint"]       # another family than the training one
+    assert data.meta["git_commit"] == prov["git_commit"]              # the same MB physics: retrain when it moves
     m = evaluate(load_model(None), data.X, data.Y)
     assert m["n"] == len(data.X) >= 100
-    assert m["r2_ratios"]["DF_EN"] > 0.85 and m["r2_ratios"]["DF_N"] > 0.85
-    for level, tol in (("50", 0.08), ("90", 0.05), ("95", 0.04)):
+    assert m["r2_ratios"]["DF_EN"] > 0.9 and m["r2_ratios"]["DF_N"] > 0.9
+    for level, tol in (("50", 0.05), ("90", 0.05), ("95", 0.04)):           # "within a few points of nominal"
         assert abs(m["coverage"][level] - int(level) / 100) < tol, (level, m["coverage"])
+    c = m["comparison"]                                    # EN 14363 labels, twin against MB
+    assert m["agreement"] >= 0.95 and c["tn"] + c["fp"] + c["fn"] + c["tp"] == m["n"]
+    # a false-negative rate needs MB derailments: undefined (NaN here, null in the JSON line; never 0) without
+    fnr = m["false_negative_rate"]
+    assert (fnr is None or fnr != fnr) == (c["fn"] + c["tp"] == 0)
     assert m["events"]["DF_EN>1"]["n_outside_bounds"] == 0
