@@ -143,14 +143,20 @@ def test_replay_committed_bag_into_fresh_assess_node(tmp_path: Path, ros_domain,
     rule = v["rules"][f"assess_node: {IRS}"]["values"]
     assert rule == recorded["verdict"]["rules"][IRS]["values"]          # streamed peaks included
     assert v["stamp_ns"] == recorded["verdict"]["stamp_ns"] and v["level"] == recorded["verdict"]["level"]
-    for name in (f"EN 14363 {k} (mb)" for k in ("DF_N", "DF_Ph", "DF_EN")):   # the bag holds the MB run too
+    counts = recorded["message_counts"]
+    stages = ["mb"] + (["twin"] if counts.get("/twin/summary") else [])    # the bag holds the MB (and twin) run
+    for name in (f"EN 14363 {k} ({src})" for src in stages for k in ("DF_N", "DF_Ph", "DF_EN")):
         assert v["rules"][f"assess_node: {name}"]["values"] == recorded["verdict"]["rules"][name]["values"]
-    n, n_mb = recorded["message_counts"]["/ltd/couplings"], recorded["message_counts"]["/mb/wheel_forces"]
-    assert v["counts"] == {**{t: {"announced": n, "received": n} for t in STREAMS},
-                           "/mb/wheel_forces": {"announced": n_mb, "received": n_mb}} and n_mb > 0
+    n, n_mb = counts["/ltd/couplings"], counts["/mb/wheel_forces"]
+    want = {**{t: {"announced": n, "received": n} for t in STREAMS},
+            "/mb/wheel_forces": {"announced": n_mb, "received": n_mb}}
+    if "twin" in stages:
+        want["/twin/indexes"] = {"announced": counts["/twin/indexes"], "received": counts["/twin/indexes"]}
+    assert v["counts"] == want and n_mb > 0
     rerec = recorded_counts(tmp_path / "rerecord")
-    streams = (*STREAMS, "/mb/wheel_forces", "/mb/summary")
-    assert {t: rerec.get(t) for t in streams} == {t: recorded["message_counts"][t] for t in streams}
+    streams = (*STREAMS, "/mb/wheel_forces", "/mb/summary", *(("/twin/indexes", "/twin/summary") if "twin" in stages
+                                                               else ()))
+    assert {t: rerec.get(t) for t in streams} == {t: counts[t] for t in streams}
 
 
 def test_replay_of_a_truncated_bag_plays_what_is_there_and_exits_1(tmp_path: Path, ros_domain) -> None:

@@ -4,10 +4,10 @@ rosbag2_bagfile_information:
   relative_file_paths:
   - reference_10hz_0.mcap
   duration:
-    nanoseconds: 25596247021
+    nanoseconds: 25540731988
   starting_time:
-    nanoseconds_since_epoch: 1797456719095103109
-  message_count: 4464
+    nanoseconds_since_epoch: 1797474193801183617
+  message_count: 4469
   topics_with_message_count:
   - topic_metadata:
       name: /scenario
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id006
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 715
+    message_count: 714
   - topic_metadata:
       name: /mb/summary
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -152,7 +152,7 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id008
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 0
+    message_count: 4
   - topic_metadata:
       name: /twin/summary
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -170,7 +170,7 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id009
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 0
+    message_count: 1
   - topic_metadata:
       name: /diagnostics
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -188,16 +188,16 @@ rosbag2_bagfile_information:
         liveliness_lease_duration: *id010
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-    message_count: 2
+    message_count: 3
   compression_format: ''
   compression_mode: ''
   files:
   - path: reference_10hz_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797456719095103109
+      nanoseconds_since_epoch: 1797474193801183617
     duration:
-      nanoseconds: 25596247021
-    message_count: 4464
+      nanoseconds: 25540731988
+    message_count: 4469
   custom_data:
     recorder: rail_safety
   ros_distro: jazzy
