@@ -30,7 +30,11 @@ def _twin_node(repeat: int) -> dict:
     except ImportError as exc:           # outside the ROS venv: the library figures stand alone
         return {"twin_node": f"skipped: rclpy not importable ({exc})"}
     print("bench twin: twin_node on a 1 kHz coupling stream", file=sys.stderr, flush=True)
-    r = bench_twin.run_benchmark(repeat=repeat)
+    try:
+        r = bench_twin.run_benchmark(repeat=repeat)
+    except Exception as exc:             # the node failed or timed out: the library figures above still stand
+        print(f"bench twin: twin_node trial failed: {exc}", file=sys.stderr, flush=True)
+        return {"twin_node": f"failed: {type(exc).__name__}: {str(exc)[:300]}", "twin_node_keeps_up": False}
     return {"twin_node": r, "twin_node_latency_p50_ms": r["latency_p50_ms"],
             "twin_node_latency_p99_ms": r["latency_p99_ms"],
             "twin_node_cpu_us_per_sample": r["node_cpu_us_per_sample"], "twin_node_keeps_up": r["keeps_up"]}

@@ -354,9 +354,10 @@ class GraphAssessor:
     def _error(self, topic: str, exc: InputError, stamp_ns: int | None = None) -> Status:
         self.input_errors += 1
         hw = self.scenario.id if self.scenario is not None else ""
+        run = (("run_id", self.run_id),) if self.run_id is not None else ()      # the run it came in, if named
         return Status(Level.ERROR, f"{self.node_name}: input {topic}", str(exc), hw,
                       (("topic", topic), ("field", str(exc.field)), ("value", str(exc.value)[:200]),
-                       ("allowed", str(exc.allowed))), self.last_stamp_ns if stamp_ns is None else stamp_ns)
+                       ("allowed", str(exc.allowed)), *run), self.last_stamp_ns if stamp_ns is None else stamp_ns)
 
     def verdict(self) -> dict[str, Any]:
         """JSON-ready verdict: worst level over the rules, every rule status, the counts it rests on."""
@@ -379,16 +380,21 @@ class ConcurrentAssessor:
     nothing here depends on the order in which different topics arrive:
 
     - **Runs** are named by the header ``frame_id`` of stamped messages (summaries by ``run_id``).
-      A ``/scenario`` opens a run whose id is not known yet, and the first stamped message with an
-      unknown id names it; a run named before any ``/scenario`` waited for it (its ``/scenario``
-      was overtaken by its own streams) takes the next ``/scenario`` instead.
+      A ``/scenario`` opens a run whose id is not known yet; the first LTD stream sample with an
+      unknown id names it (or a summary naming that scenario: an LTD run that failed before
+      streaming); an LTD run named before any ``/scenario`` waited for it (its ``/scenario`` was
+      overtaken by its own streams) takes the next ``/scenario`` instead. Anything else of an
+      unknown run (a late MB or twin sample, a latched summary) opens a run of its own with the
+      scenario its summary names, and never takes the next run's scenario.
     - **Scenarios** are bound by id: a summary is judged with the ``/scenario`` whose id it names
       (the recent ones are kept by id), and waits for it if it has not come; the scenario a run
       took when it opened is only used to check its stream lengths until then.
     - **Header-less ``/clock``** samples come from the one ltd_node, a run at a time, each run's
       simulation time starting again: a stamp not later than the previous one starts the next
-      clock segment, and segment k belongs to the k-th run seen on an LTD stream
-      (``/ltd/couplings``, ``/ltd/vehicles``; a run that streamed nothing takes no segment).
+      clock segment. A segment belongs to the next run seen on an LTD stream (``/ltd/couplings``,
+      ``/ltd/vehicles``) whose first stamp is the segment's first (ltd_node stamps a step's
+      clock and stream samples alike), so a run that streamed nothing, or whose ``/clock`` was
+      not received from its start (a recorder matched late), takes none and shifts no later run.
       Samples of a segment whose run has not been seen yet are counted for it when it is.
 
     Runs stay open until more than ``max_open_runs`` are held: the oldest is then closed (what
@@ -410,8 +416,12 @@ class ConcurrentAssessor:
     _unnamed: GraphAssessor | None = None                 # opened by the latest /scenario, no message named it yet
     _awaiting: list[GraphAssessor] = dataclasses.field(default_factory=list)  # named before their /scenario came
     _ltd_runs: list[str] = dataclasses.field(default_factory=list)   # run ids in the order their LTD streams began
-    _clock_segment: int = -1                              # index of the current /clock segment
-    _clock_waiting: dict[int, int] = dataclasses.field(default_factory=dict)  # segment -> samples, run not seen
+    _ltd_first_ns: dict[str, int | None] = dataclasses.field(default_factory=dict)  # run -> its first LTD stamp
+    _next_ltd: int = 0                                    # index in _ltd_runs of the next run a segment may take
+    _seg_started: bool = False                            # a /clock segment has begun
+    _seg_run: str | None = None                           # the run of the current /clock segment (None: not yet)
+    _seg_first_ns: int | None = None                      # stamp of the segment's first sample
+    _seg_waiting: int = 0                                 # its samples counted before its run was found
     _last_clock_ns: int | None = None
     _last_judged: GraphAssessor | None = None
     _errors: int = 0
@@ -424,10 +434,8 @@ class ConcurrentAssessor:
 
     def _current(self) -> GraphAssessor | None:
         """The run of the current /clock segment, else the latest LTD run, else the one opened last."""
-        if 0 <= self._clock_segment < len(self._ltd_runs):
-            a = self.runs.get(self._ltd_runs[self._clock_segment])
-            if a is not None:
-                return a
+        if self._seg_run is not None and self._seg_run in self.runs:
+            return self.runs[self._seg_run]
         for rid in reversed(self._ltd_runs):
             if rid in self.runs:
                 return self.runs[rid]
@@ -443,8 +451,12 @@ class ConcurrentAssessor:
     def input_errors(self) -> int:
         return self._errors + sum(a.input_errors for a in self.runs.values())
 
-    def _route(self, run_id: str | None, topic: str = "") -> GraphAssessor | None:
-        """The assessor of ``run_id`` (naming the run opened by the latest /scenario), None if the run ended."""
+    def _route(self, run_id: str | None, topic: str = "", msg: Any = None,
+               scenario_id: str | None = None) -> GraphAssessor | None:
+        """The assessor of ``run_id``, None if the run ended. A new run's first LTD stream sample (or a summary
+        naming the scenario of the run the latest /scenario opened) names that run; an LTD run without one takes
+        the next /scenario; anything else of an unknown run (a late MB or twin message, a latched summary) opens
+        a run of its own, with the scenario its summary names."""
         if run_id is None:
             return self._current() or self._open_unnamed()
         a = self.runs.get(run_id)
@@ -452,20 +464,40 @@ class ConcurrentAssessor:
             if run_id in self.ended:
                 self.ignored[run_id] = self.ignored.get(run_id, 0) + 1
                 return None
-            if self._unnamed is not None:
-                a, self._unnamed = self._unnamed, None
-            else:                                   # its /scenario has not come: it takes the next one
+            u = self._unnamed
+            if u is not None and (topic in JOINT_PREFIX or (
+                    scenario_id is not None and u.scenario is not None and u.scenario.id == scenario_id)):
+                a, self._unnamed = u, None
+            elif topic in JOINT_PREFIX:             # its /scenario has not come: it takes the next one
                 a = self._new(None)
                 self._awaiting.append(a)
+            else:
+                a = self._new(self.scenarios.get(scenario_id) if scenario_id else None)
             a._follow(run_id)                       # adopts the id
             a.pinned = True                         # never switches to another run
             self.runs[run_id] = a
-        if topic in JOINT_PREFIX and run_id not in self._ltd_runs:
-            self._ltd_runs.append(run_id)           # its LTD streams began: it owns the next /clock segment
-            waiting = self._clock_waiting.pop(len(self._ltd_runs) - 1, 0)
-            for _ in range(waiting):
-                self._judged(a, a.on_clock(None))
+        if topic in JOINT_PREFIX and run_id not in self._ltd_first_ns:
+            self._ltd_runs.append(run_id)           # its LTD streams began: it may own the next /clock segment
+            self._ltd_first_ns[run_id] = header_stamp_ns(msg) if msg is not None else None
+            self._bind_segment()
         return a
+
+    def _bind_segment(self) -> None:
+        """Give the current /clock segment its run: the next LTD run whose first stamp is the segment's first
+        (ltd_node stamps a step's clock and stream samples alike; runs passed over streamed no clock from their
+        start, e.g. a recorder that matched /clock later), then count the samples that waited for it."""
+        if not self._seg_started or self._seg_run is not None:
+            return
+        for j in range(self._next_ltd, len(self._ltd_runs)):
+            rid = self._ltd_runs[j]
+            first = self._ltd_first_ns[rid]
+            if self._seg_first_ns is None or first is None or first == self._seg_first_ns:
+                self._seg_run, self._next_ltd = rid, j + 1
+                a = self.runs.get(rid)
+                for _ in range(self._seg_waiting if a is not None else 0):
+                    self._judged(a, a.on_clock(None))
+                self._seg_waiting = 0
+                return
 
     def _open_unnamed(self) -> GraphAssessor:
         """A run opened by a /scenario, named by the next stamped message of an unknown run."""
@@ -524,28 +556,29 @@ class ConcurrentAssessor:
     def on_clock(self, msg: Any = None) -> list[Status]:
         """A /clock sample (``msg`` with its ``clock`` stamp; None: no stamp, the current segment)."""
         stamp = _clock_ns(msg)
-        if self._clock_segment < 0 or (stamp is not None and self._last_clock_ns is not None
-                                       and stamp <= self._last_clock_ns):
-            self._clock_segment += 1                # a run's simulation time has started
+        if not self._seg_started or (stamp is not None and self._last_clock_ns is not None
+                                     and stamp <= self._last_clock_ns):
+            self._seg_started, self._seg_run, self._seg_first_ns = True, None, stamp   # a run's time has started
+            self._seg_waiting = 0
+            self._bind_segment()
         if stamp is not None:
             self._last_clock_ns = stamp
-        k = self._clock_segment
-        if k >= len(self._ltd_runs):                # its run's LTD streams have not been seen yet
-            self._clock_waiting[k] = self._clock_waiting.get(k, 0) + 1
+        if self._seg_run is None:                   # its run's LTD streams have not been seen yet
+            self._seg_waiting += 1
             return []
-        a = self.runs.get(self._ltd_runs[k])
+        a = self.runs.get(self._seg_run)
         if a is None:                               # a run already closed
             return []
         return self._judged(a, a.on_clock(msg))
 
     def on_stream(self, topic: str, msg: Any) -> list[Status]:
         self._seen(msg)
-        a = self._route(header_frame_id(msg), topic)
+        a = self._route(header_frame_id(msg), topic, msg)
         return [] if a is None else self._judged(a, a.on_stream(topic, msg)) + self._close_old()
 
     def on_joint_state(self, topic: str, msg: Any) -> list[Status]:
         self._seen(msg)
-        a = self._route(header_frame_id(msg), topic)
+        a = self._route(header_frame_id(msg), topic, msg)
         return [] if a is None else self._judged(a, a.on_joint_state(topic, msg)) + self._close_old()
 
     def on_summary(self, topic: str, msg: Any) -> list[Status]:
@@ -555,7 +588,7 @@ class ConcurrentAssessor:
         except InputError as exc:
             self._errors += 1
             return [self._new(self.scenario)._error(topic, exc, header_stamp_ns(msg))]
-        a = self._route(s.run_id or header_frame_id(msg))
+        a = self._route(s.run_id or header_frame_id(msg), topic, msg, s.scenario_id)
         if a is None:
             return []
         sc = self.scenarios.get(s.scenario_id)

@@ -7,8 +7,11 @@ middle wagon's couplings rises in a staircase (a new peak every ``step_every`` s
 smaller values between), and takes ``/twin/indexes``. Measured:
 
 - latency: wall time from publishing the sample that sets a new peak to receiving the
-  first ``/twin/indexes`` whose ``lcf_front_N`` reflects it (p50, p99, max over the steps);
-  the node predicts on a timer (``publish_rate_hz``), so about half its period is waiting;
+  first ``/twin/indexes`` whose ``lcf_front_N`` reflects it, i.e. is at or above it (p50, p99,
+  max over the steps; ``peaks_reflected`` counts the steps that got one, which all do once the
+  last peak has come; ``peaks_published_exactly`` the steps with a message at exactly their
+  peak: the timer merges steps that fall in one period); the node predicts on a timer
+  (``publish_rate_hz``), so about half its period is waiting;
 - ``last_step_latency_ms``: that latency for the last new peak of the stream (a node that
   falls behind the stream shows it growing along the stream, largest at the end);
 - the node's CPU time (user + system, every thread, ``/proc``) per stream sample.
@@ -18,6 +21,7 @@ Both sides use Fast DDS through rclpy's ``SingleThreadedExecutor``, as in the gr
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import tempfile
 import threading
@@ -61,29 +65,12 @@ def staircase(n: int, nc: int, front: int, rear: int, step_every: int, seed: int
     return F, steps
 
 
-def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0, publish_rate_hz: float = 50.0,
-                      step_every: int = 25, domain: int | None = None, timeout_s: float = 120.0) -> dict[str, Any]:
-    """One trial (see the module docstring); returns latencies (ms) and the node's CPU time per sample (us)."""
-    domain = 150 + os.getpid() % 80 if domain is None else domain
-    ros = {"ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    tmp = Path(tempfile.mkdtemp(prefix="rail_bench_twin_"))
-    params: dict[str, Any] = {"publish_rate_hz": publish_rate_hz, "derail_rate_hz": 5.0, "run_id": "bench-twin"}
-    if model:
-        params["model"] = model
-    with open(tmp / "twin_node.log", "w") as log:
-        proc = subprocess.Popen(node_command("rail_ros.nodes.twin_node", params), env=ros_env(ros), stdout=log,
-                                stderr=subprocess.STDOUT, start_new_session=True)
-    old = {k: os.environ.get(k) for k in ros}
-    os.environ.update(ros)
-    sc = Scenario.load(REFERENCE)
-    nc, m = sc.train.n_wagons, sc.train.middle_vehicle
-    F, steps = staircase(n, nc, m - 2, m - 1, step_every)
-    names = coupling_names(nc)
-    received: list[tuple[int, float]] = []           # (receive monotonic ns, lcf_front_N)
-    sent: dict[int, int] = {}
-    rclpy.init()
+def _trial(proc: subprocess.Popen, log_path: Path, F: np.ndarray, steps: list[int], names: list[str], nc: int,
+           m: int, stream_hz: float, timeout_s: float, received: list[tuple[int, float]],
+           sent: dict[int, int]) -> tuple[float, float, float]:
+    """Probe side of one trial (rclpy initialised): CPU time of the node (s), stream time (s), the last peak (N)."""
+    node = rclpy.create_node("bench_twin_probe")
     try:
-        node = rclpy.create_node("bench_twin_probe")
         col: dict[str, int] = {}
 
         def on_indexes(msg: JointState) -> None:
@@ -101,16 +88,18 @@ def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0,
             end = time.monotonic() + limit_s
             while time.monotonic() < end and not cond():
                 if proc.poll() is not None:
-                    raise RuntimeError(f"twin_node exited ({proc.returncode}): {(tmp / 'twin_node.log').read_text()}")
+                    raise RuntimeError(f"twin_node exited ({proc.returncode}): {log_path.read_text()[-2000:]}")
                 ex.spin_once(timeout_sec=0.02)
             return bool(cond())
 
         if not spin_until(lambda: pub.get_subscription_count() > 0 and pub_sc.get_subscription_count() > 0
                           and sub.get_publisher_count() > 0, timeout_s):
-            raise RuntimeError(f"twin_node did not match within {timeout_s:g} s: {(tmp / 'twin_node.log').read_text()}")
+            raise RuntimeError(f"twin_node did not match within {timeout_s:g} s: {log_path.read_text()[-2000:]}")
+        sc = Scenario.load(REFERENCE)
         pub_sc.publish(String(data=sc.to_yaml()))
-        if not spin_until(lambda: "LCF of couplings" in (tmp / "twin_node.log").read_text(), timeout_s):
-            raise RuntimeError(f"twin_node did not take the scenario: {(tmp / 'twin_node.log').read_text()}")
+        if not spin_until(lambda: "LCF of couplings" in log_path.read_text(), timeout_s):
+            raise RuntimeError(f"twin_node did not take the scenario: {log_path.read_text()[-2000:]}")
+        n = len(F)
 
         def publish() -> None:
             t0 = time.monotonic()
@@ -131,19 +120,51 @@ def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0,
         pub.wait_for_all_acked(Duration(seconds=30.0))
         last_peak = float(-F[:, m - 2].min())
         spin_until(lambda: bool(received) and received[-1][1] >= last_peak, timeout_s)
-        cpu = _cpu_s(proc.pid) - cpu0
-        node.destroy_node()
+        return _cpu_s(proc.pid) - cpu0, stream_s, last_peak
     finally:
-        rclpy.try_shutdown()
+        node.destroy_node()
+
+
+def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0, publish_rate_hz: float = 50.0,
+                      step_every: int = 25, domain: int | None = None, timeout_s: float = 120.0) -> dict[str, Any]:
+    """One trial (see the module docstring); returns latencies (ms) and the node's CPU time per sample (us)."""
+    domain = 150 + os.getpid() % 80 if domain is None else domain
+    ros = {"ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    sc = Scenario.load(REFERENCE)
+    nc, m = sc.train.n_wagons, sc.train.middle_vehicle
+    F, steps = staircase(n, nc, m - 2, m - 1, step_every)
+    names = coupling_names(nc)
+    received: list[tuple[int, float]] = []           # (receive monotonic ns, lcf_front_N)
+    sent: dict[int, int] = {}
+    params: dict[str, Any] = {"publish_rate_hz": publish_rate_hz, "derail_rate_hz": 5.0, "run_id": "bench-twin"}
+    if model:
+        params["model"] = model
+    tmp = Path(tempfile.mkdtemp(prefix="rail_bench_twin_"))
+    log_path = tmp / "twin_node.log"
+    old = {k: os.environ.get(k) for k in ros}
+    proc: subprocess.Popen | None = None
+    try:
+        with open(log_path, "w") as log:
+            proc = subprocess.Popen(node_command("rail_ros.nodes.twin_node", params), env=ros_env(ros), stdout=log,
+                                    stderr=subprocess.STDOUT, start_new_session=True)
+        os.environ.update(ros)
+        rclpy.init()
+        try:
+            cpu, stream_s, last_peak = _trial(proc, log_path, F, steps, names, nc, m, stream_hz, timeout_s,
+                                              received, sent)
+        finally:
+            rclpy.try_shutdown()
+    finally:
         for k, v in old.items():
             os.environ.pop(k, None) if v is None else os.environ.__setitem__(k, v)
-        if proc.poll() is None:
+        if proc is not None and proc.poll() is None:
             proc.send_signal(2)
             try:
                 proc.wait(30)
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait(5)
+        shutil.rmtree(tmp, ignore_errors=True)
     recv_ns = np.array([t for t, _ in received], dtype=np.int64)
     front = np.array([v for _, v in received])
     lat = []
@@ -153,8 +174,9 @@ def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0,
             lat.append((recv_ns[j] - sent[i]) / 1e6)
     lat_ms = np.array(lat)
     done = bool(front.size) and front[-1] >= last_peak
+    exact = len({float(-F[i, m - 2]) for i in steps} & set(front.tolist()))   # a message at exactly that peak
     return {"stream_hz": stream_hz, "samples": n, "publish_rate_hz": publish_rate_hz, "new_peaks": len(steps),
-            "peaks_seen": int(lat_ms.size), "latency_ms": {
+            "peaks_reflected": int(lat_ms.size), "peaks_published_exactly": exact, "latency_ms": {
                 "p50": float(np.percentile(lat_ms, 50)) if lat_ms.size else None,
                 "p99": float(np.percentile(lat_ms, 99)) if lat_ms.size else None,
                 "max": float(lat_ms.max()) if lat_ms.size else None},
@@ -174,5 +196,5 @@ def run_benchmark(repeat: int = 1) -> dict[str, Any]:
 
     return {"trials_50hz": trials, "trial_200hz": fast, "latency_p50_ms": med("p50"), "latency_p99_ms": med("p99"),
             "node_cpu_us_per_sample": float(np.median([t["node_cpu_us_per_sample"] for t in trials])),
-            "keeps_up": all(t["peaks_seen"] == t["new_peaks"] and t["last_step_latency_ms"] is not None
+            "keeps_up": all(t["peaks_reflected"] == t["new_peaks"] and t["last_step_latency_ms"] is not None
                             and t["node_cpu_us_per_sample"] < 1e6 / t["stream_hz"] for t in trials)}

@@ -56,6 +56,7 @@ CALIBRATION_METHODS = {
 }
 
 JSON_NAME, NPZ_NAME = "model.json", "arrays.npz"
+MAX_DRAWS = 2**20                 # largest gp.n_draws a model file may hold (gp.yaml hard limit)
 SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "models" / "default"
 
 
@@ -192,8 +193,8 @@ def load_model(path: str | Path | None = None) -> Twin:
     gp_meta = _field(meta, "gp", dict)
     gp_present = _field(gp_meta, "present", bool, "gp.")
     nd = _field(gp_meta, "n_draws", int, "gp.", required=False)
-    if nd is not None and nd < 64:
-        raise InputError(f"{JSON_NAME}.gp.n_draws", nd, "an integer >= 64")
+    if nd is not None and not 64 <= nd <= MAX_DRAWS:       # gp.yaml n_draws' hard limits
+        raise InputError(f"{JSON_NAME}.gp.n_draws", nd, f"an integer in [64, {MAX_DRAWS}]")
     draw_seed = _field(gp_meta, "draw_seed", int, "gp.", required=False, default=0)
     check_int(f"{JSON_NAME}.gp.draw_seed", draw_seed, 0, 2**32 - 1)
     # models written before the CV calibration: "none"

@@ -21,6 +21,6 @@ def test_staircase_sets_a_new_peak_at_each_step_only() -> None:
 def test_twin_node_follows_a_short_1khz_stream(ros_domain) -> None:
     r = measure_twin_node(n=300, domain=ros_domain)
     assert r["samples"] == 300 and r["new_peaks"] == 12
-    assert r["peaks_seen"] == 12                     # every new peak reached /twin/indexes
+    assert r["peaks_reflected"] == 12 >= r["peaks_published_exactly"] > 0   # every new peak reached /twin/indexes
     assert 0.0 < r["latency_ms"]["p50"] <= r["latency_ms"]["p99"] <= r["latency_ms"]["max"]
     assert r["last_step_latency_ms"] is not None and r["node_cpu_us_per_sample"] > 0.0

@@ -200,6 +200,48 @@ def test_follow_all_judges_a_summary_with_the_scenario_it_names_when_that_comes_
     assert [(s.value("run_id"), s.value("scenario_id")) for s in _irs(out)] == [("run-B", "sc-B")]
 
 
+def test_follow_all_a_late_message_of_an_unknown_run_does_not_take_the_next_runs_scenario() -> None:
+    """A late MB sample of a run the assessor never saw and a latched summary of another scenario come after run
+    B's /scenario: neither takes it, so B (an 11-vehicle train, A's and C's have 41) gets its own scenario and
+    keeps it when run C's /scenario overtakes B's last samples: its streams checked against its own train, no
+    input error, judged with sc-B."""
+    import dataclasses
+
+    a = make_assessor("all", count_wait_s=5.0)
+    a.on_scenario(_scenario_text("sc-A"))
+    _feed_all(a, ltd_stream(41, np.full((3, 40), -1e3), "run-A"))
+    a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-A", {t: 3 for t in STREAMS}, scenario_id="sc-A")))
+    small = dataclasses.replace(SC, id="sc-B", train=dataclasses.replace(SC.train, n_wagons=10, trio_first_vehicle=5))
+    a.on_scenario(small.to_yaml())
+    out = _feed_all(a, _wheel_forces("run-gone", 2))                 # an MB sample of a run never seen
+    out += a.on_summary("/ltd/summary", summary_msg(_ltd_summary("run-old", {t: 0 for t in STREAMS},
+                                                                 scenario_id="sc-old")))
+    stream_b = ltd_stream(11, np.full((3, 10), -2e3), "run-B")
+    out += _feed_all(a, stream_b[:3])
+    a.on_scenario(_scenario_text("sc-C"))                           # run C's (41 vehicles) overtakes B's last samples
+    out += _feed_all(a, stream_b[3:])
+    summary_b = _ltd_summary("run-B", {t: 3 for t in STREAMS}, scenario_id="sc-B")
+    summary_b.values["n_couplings"] = 10.0
+    out += a.on_summary("/ltd/summary", summary_msg(summary_b))
+    assert not [st for st in out if ": input " in st.name], [st.message for st in out if ": input " in st.name]
+    irs = [st for st in _irs(out) if st.value("run_id") == "run-B"]
+    assert [st.value("scenario_id") for st in irs] == ["sc-B"] and a.runs["run-B"].scenario.id == "sc-B"
+    assert a.runs["run-B"].state.received == {t: 3 for t in STREAMS}
+
+
+def test_follow_all_clock_segments_skip_a_run_that_streamed_no_clock_from_its_start() -> None:
+    """A recorder that matched run A's /ltd streams mid-run but none of A's /clock: B's clock (stamps from 0)
+    is B's, not A's, and every later run's clock stays its own."""
+    a = make_assessor("all", count_wait_s=5.0)
+    a.on_scenario(_scenario_text("sc-A"))
+    late_a = [m for m in ltd_stream(41, np.full((6, 40), -1e3), "run-A") if m[0] != "/clock"][6:]   # from t = 0.3 s
+    _feed_all(a, late_a)
+    for rid, sid in (("run-B", "sc-B"), ("run-C", "sc-C")):
+        a.on_scenario(_scenario_text(sid))
+        _feed_all(a, ltd_stream(41, np.full((3, 40), -2e3), rid))
+    assert {r: x.state.received.get("/clock", 0) for r, x in a.runs.items()} == {"run-A": 0, "run-B": 3, "run-C": 3}
+
+
 def test_follow_all_closes_the_oldest_run_beyond_its_bound_and_ignores_its_late_messages() -> None:
     a = ConcurrentAssessor(count_wait_s=5.0, max_open_runs=1)
     a.on_scenario(REF.read_text())

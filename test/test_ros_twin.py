@@ -472,6 +472,57 @@ def test_a_later_runs_scenario_changes_neither_the_stream_nor_the_summary_of_the
     assert b.values["DF_EN"] == one_b.df_en != one.df_en
 
 
+def test_a_runs_streams_that_overtake_its_scenario_are_rebound_when_it_comes(ros_node, model_dir) -> None:
+    """Run B's first couplings reach the node before B's /scenario (DDS keeps no order across topics): B is adopted
+    provisionally with A's scenario (already taken by run A) and takes its own when it comes, so B's later
+    /twin/indexes and its summary are the library twin with B's inputs."""
+    node, ex = ros_node
+    twin = load_model(model_dir)
+    a_sc = dataclasses.replace(_scenario(twin), id="overtaken-a")
+    b_sc = _other_scenario(twin, a_sc, "overtaken-b")
+    probe = Probe(node, ex)
+    tn = _in_process_twin(ex, model_dir, count_wait_s=5.0)
+    nc, m = a_sc.train.n_wagons, a_sc.train.middle_vehicle
+    names = coupling_names(nc)
+
+    def sample(run: str, peak_N: float, i: int) -> None:
+        f = np.full(nc, -1e4)
+        f[m - 2], f[m - 1] = -peak_N, -0.9 * peak_N
+        probe.couplings.publish(msgs.joint_state(names, np.zeros(nc), np.zeros(nc), f, i * 10**6, run))
+
+    def indexes_at(run: str, front_N: float) -> JointState | None:
+        got = [mm for _, mm in probe.indexes if mm.header.frame_id == run
+               and mm.position[list(mm.name).index("lcf_front_N")] == front_N]
+        return got[-1] if got else None
+
+    try:
+        assert probe.connected(), "probe and twin_node did not match"
+        probe.scenario.publish(String(data=a_sc.to_yaml()))
+        assert spin_until(ex, lambda: tn.scenario is not None and tn.scenario.id == a_sc.id, 10.0)
+        sample("run-a", 2e5, 0)
+        probe.ltd_summary("run-a", a_sc, 1, {"lcf_front_N": 2e5, "lcf_rear_N": 1.8e5}, 10**6)
+        assert spin_until(ex, lambda: len(tn.summaries) == 1, 20.0)
+        sample("run-b", 2.2e5, 0)                                    # B's stream before B's /scenario
+        assert spin_until(ex, lambda: tn.run is not None and tn.run.run_id == "run-b", 10.0)
+        assert tn.run.provisional and tn.run.inputs.scenario.id == a_sc.id
+        probe.scenario.publish(String(data=b_sc.to_yaml()))
+        assert spin_until(ex, lambda: tn.run.inputs.scenario.id == b_sc.id, 10.0)
+        assert not tn.run.provisional
+        sample("run-b", 3e5, 1)                                      # a new peak of B after its scenario
+        assert spin_until(ex, lambda: indexes_at("run-b", 3e5) is not None, 20.0)
+        probe.ltd_summary("run-b", b_sc, 2, {"lcf_front_N": 3.1e5, "lcf_rear_N": 2.8e5}, 2 * 10**6)
+        assert spin_until(ex, lambda: len(tn.summaries) == 2, 20.0)
+    finally:
+        _close(ex, tn)
+    msg = indexes_at("run-b", 3e5)
+    _, b_stream, _ = _library(twin, b_sc, 3e5, 0.9 * 3e5)
+    _, a_stream, _ = _library(twin, a_sc, 3e5, 0.9 * 3e5)
+    assert a_stream.df_en != b_stream.df_en and msg.position[list(msg.name).index("DF_EN")] == b_stream.df_en
+    b = tn.summaries[1]
+    _, one_b, _ = _library(twin, b_sc, 3.1e5, 2.8e5)
+    assert b.ok and b.scenario_id == b_sc.id and b.values["DF_EN"] == one_b.df_en, b.message
+
+
 def test_a_summary_waits_for_the_scenario_it_names(ros_node, model_dir) -> None:
     """An /ltd/summary naming a scenario that has not come (its /scenario overtaken) waits for it and is answered
     with it when it comes, not with the scenario held; one naming a scenario that never comes is an ERROR naming

@@ -65,6 +65,7 @@ JSON_CASES = [   # (corruption of model.json, the field the error must name)
     (_drop_field("gp"), "model.json.gp"),
     (_sub("gp", "present", "yes"), "model.json.gp.present"),
     (_sub("gp", "n_draws", 4096.0), "model.json.gp.n_draws"),
+    (_sub("gp", "n_draws", 2**21), "model.json.gp.n_draws"),          # beyond gp.yaml's hard limit (memory)
     (_sub("gp", "draw_seed", "0"), "model.json.gp.draw_seed"),
     (_sub("gp", "draw_seed", -1), "model.json.gp.draw_seed"),
     (_sub("gp", "variance_calibration", ["cv-t"]), "model.json.gp.variance_calibration"),

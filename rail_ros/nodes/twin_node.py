@@ -25,7 +25,10 @@ the order across topics. The latest ``MAX_SCENARIOS`` valid scenarios are kept
 by id (a later one of the same id replaces it; an invalid one whose id can be
 read removes that id). A run binds the latest valid scenario when it is adopted
 (the next one if none is held then): its middle vehicle and the inputs of its
-``/twin/indexes``, which a later ``/scenario`` leaves alone. The summary always
+``/twin/indexes``, which a later ``/scenario`` leaves alone; if an earlier run had
+taken that scenario already, the binding is provisional and the next ``/scenario``
+replaces it (the run's own, overtaken by its streams; a run of the same scenario
+again gets no new one and keeps it). The summary always
 uses the scenario whose id the ``/ltd/summary`` names (bound to the run then, also
 for the last ``/twin/indexes``); if it has not come, the summary waits for it as
 for missing samples (until none came for ``count_wait_s``), then is an ERROR
@@ -119,6 +122,7 @@ class _Run:
     def __init__(self, run_id: str) -> None:
         self.run_id = run_id
         self.inputs: ScenarioInputs | None = None      # bound at adoption; the named scenario at the summary
+        self.provisional = False                      # bound to a scenario an earlier run had taken already
         self.x = np.zeros(N_INPUTS)                   # the run's own input vector (LCFs set before each use)
         self.min_force_N: np.ndarray | None = None   # running minimum of each coupling force (<= 0), N
         self.n_samples = 0
@@ -169,6 +173,7 @@ class TwinNode(RunSummaryNode):
             self.twin.predict_distribution(mid[None, :])
         self.scenario: Scenario | None = None           # the latest valid /scenario (None after an invalid one)
         self.scenarios: dict[str, ScenarioInputs] = {}  # recent valid ones by id, oldest first
+        self._fresh = False                             # the latest valid scenario has not been taken by a run
         self.run: _Run | None = None
         self.done_runs: set[str] = set()
         self.ignored: dict[str, int] = {}
@@ -216,14 +221,16 @@ class TwinNode(RunSummaryNode):
         self._keep(inputs)
         self.get_logger().info(f"scenario {sc.id!r}: LCF of couplings {m - 1} and {m} (vehicle {m})")
         run = self.run
-        if run is not None and run.inputs is None:
-            run.bind(inputs)                            # a run adopted before any valid scenario takes the next
+        if run is not None and (run.inputs is None or run.provisional):
+            run.bind(inputs)                            # a run adopted before its own /scenario came takes it
+            run.provisional, self._fresh = False, False
         if run is not None and run.ltd is not None and run.ltd.scenario_id == sc.id:
             self._try_finish()                          # its summary waited for this scenario
 
     def _keep(self, inputs: ScenarioInputs) -> None:
         """The latest valid scenario, also kept by id (the newest of an id replaces it; at most MAX_SCENARIOS)."""
         self.scenario = inputs.scenario
+        self._fresh = True                              # no run has taken it yet
         self.scenarios.pop(inputs.scenario.id, None)
         self.scenarios[inputs.scenario.id] = inputs
         while len(self.scenarios) > MAX_SCENARIOS:
@@ -237,6 +244,10 @@ class TwinNode(RunSummaryNode):
         if self.run is None and run_id not in self.done_runs and (not wanted or run_id == wanted):
             self.run = _Run(run_id)
             self.run.bind(self.scenarios.get(self.scenario.id) if self.scenario is not None else None)
+            # the latest scenario, if no earlier run took it; else provisionally (its own /scenario may still come:
+            # DDS keeps no order across topics; a run of the same scenario again gets no new one)
+            self.run.provisional = not self._fresh and self.run.inputs is not None
+            self._fresh = False
             return self.run
         n = self.ignored.get(run_id, 0)
         self.ignored[run_id] = n + 1
