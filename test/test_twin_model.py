@@ -332,3 +332,21 @@ def test_shipped_model_on_the_committed_existing_wagon_hold_out():
     fnr = m["false_negative_rate"]
     assert (fnr is None or fnr != fnr) == (c["fn"] + c["tp"] == 0)
     assert m["events"]["DF_EN>1"]["n_outside_bounds"] == 0
+
+
+def test_shipped_model_on_the_committed_limit_family():
+    """The twin where DF_EN is highest in our MB: campaigns/twin-limit.yaml, 37 valid existing-wagon samples in a
+    150-160 m curve at 32-40 km/h (inside the training ranges, MB DF_EN 0.5-0.78), of the model's physics commit.
+    Bounds below what was measured (docs/twin.md: R2 DF_EN 0.828, coverage 50/90/95 % 48.6/87.2/94.3 %)."""
+    from rail_twin.dataset import read_campaign
+    from rail_twin.evaluate import evaluate
+    from rail_twin.model_io import SHIPPED_MODEL
+
+    data = read_campaign(SHIPPED_MODEL.parent / "twin-limit.parquet")
+    prov = json.loads((SHIPPED_MODEL / "model.json").read_text())["provenance"]
+    assert data.meta["git_commit"] == prov["git_commit"] and len(data.X) >= 35
+    m = evaluate(load_model(None), data.X, data.Y)
+    assert m["r2_ratios"]["DF_EN"] > 0.7
+    for level, tol in (("50", 0.1), ("90", 0.08), ("95", 0.06)):          # 37 samples: a wider band
+        assert abs(m["coverage"][level] - int(level) / 100) < tol, (level, m["coverage"])
+    assert m["agreement"] >= 0.9
