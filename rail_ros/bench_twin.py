@@ -46,7 +46,7 @@ from .topics import coupling_names
 REFERENCE = Path(__file__).resolve().parents[1] / "scenarios" / "reference.yaml"
 
 
-def _cpu_s(pid: int) -> float:
+def cpu_s(pid: int) -> float:
     """User + system CPU time (s) of a process (Linux /proc/PID/stat fields 14 and 15)."""
     f = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
@@ -65,10 +65,11 @@ def staircase(n: int, nc: int, front: int, rear: int, step_every: int, seed: int
     return F, steps
 
 
-def _trial(proc: subprocess.Popen, log_path: Path, F: np.ndarray, steps: list[int], names: list[str], nc: int,
-           m: int, stream_hz: float, timeout_s: float, received: list[tuple[int, float]],
-           sent: dict[int, int]) -> tuple[float, float, float]:
+def _trial(proc: subprocess.Popen, log_path: Path, sc: Scenario, F: np.ndarray, stream_hz: float, timeout_s: float,
+           received: list[tuple[int, float]], sent: dict[int, int]) -> tuple[float, float, float]:
     """Probe side of one trial (rclpy initialised): CPU time of the node (s), stream time (s), the last peak (N)."""
+    nc, m = sc.train.n_wagons, sc.train.middle_vehicle
+    names = coupling_names(nc)
     node = rclpy.create_node("bench_twin_probe")
     try:
         col: dict[str, int] = {}
@@ -95,7 +96,6 @@ def _trial(proc: subprocess.Popen, log_path: Path, F: np.ndarray, steps: list[in
         if not spin_until(lambda: pub.get_subscription_count() > 0 and pub_sc.get_subscription_count() > 0
                           and sub.get_publisher_count() > 0, timeout_s):
             raise RuntimeError(f"twin_node did not match within {timeout_s:g} s: {log_path.read_text()[-2000:]}")
-        sc = Scenario.load(REFERENCE)
         pub_sc.publish(String(data=sc.to_yaml()))
         if not spin_until(lambda: "LCF of couplings" in log_path.read_text(), timeout_s):
             raise RuntimeError(f"twin_node did not take the scenario: {log_path.read_text()[-2000:]}")
@@ -111,7 +111,7 @@ def _trial(proc: subprocess.Popen, log_path: Path, F: np.ndarray, steps: list[in
                 pub.publish(msgs.joint_state(names, np.zeros(nc), np.zeros(nc), F[i], int(i * 1e9 / stream_hz),
                                              "bench-twin"))
 
-        cpu0 = _cpu_s(proc.pid)
+        cpu0 = cpu_s(proc.pid)
         t_start = time.monotonic()
         th = threading.Thread(target=publish, daemon=True)
         th.start()
@@ -120,7 +120,7 @@ def _trial(proc: subprocess.Popen, log_path: Path, F: np.ndarray, steps: list[in
         pub.wait_for_all_acked(Duration(seconds=30.0))
         last_peak = float(-F[:, m - 2].min())
         spin_until(lambda: bool(received) and received[-1][1] >= last_peak, timeout_s)
-        return _cpu_s(proc.pid) - cpu0, stream_s, last_peak
+        return cpu_s(proc.pid) - cpu0, stream_s, last_peak
     finally:
         node.destroy_node()
 
@@ -133,7 +133,6 @@ def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0,
     sc = Scenario.load(REFERENCE)
     nc, m = sc.train.n_wagons, sc.train.middle_vehicle
     F, steps = staircase(n, nc, m - 2, m - 1, step_every)
-    names = coupling_names(nc)
     received: list[tuple[int, float]] = []           # (receive monotonic ns, lcf_front_N)
     sent: dict[int, int] = {}
     params: dict[str, Any] = {"publish_rate_hz": publish_rate_hz, "derail_rate_hz": 5.0, "run_id": "bench-twin"}
@@ -150,8 +149,7 @@ def measure_twin_node(model: str = "", n: int = 3000, stream_hz: float = 1000.0,
         os.environ.update(ros)
         rclpy.init()
         try:
-            cpu, stream_s, last_peak = _trial(proc, log_path, F, steps, names, nc, m, stream_hz, timeout_s,
-                                              received, sent)
+            cpu, stream_s, last_peak = _trial(proc, log_path, sc, F, stream_hz, timeout_s, received, sent)
         finally:
             rclpy.try_shutdown()
     finally:

@@ -33,6 +33,7 @@ from rail_ros.graph import node_command, ros_env  # noqa: E402
 from rail_ros.qos import qos_profile  # noqa: E402
 from rail_ros.summary import RunSummary, decode, encode  # noqa: E402
 from rail_ros.topics import EN_INDEX_NAMES, coupling_names  # noqa: E402
+from rail_ros.bench_twin import cpu_s, staircase  # noqa: E402
 from rail_twin.model_io import JSON_NAME, load_model, save_model  # noqa: E402
 from rail_twin.synthetic import synthetic_dataset  # noqa: E402
 from rail_twin.twin import Twin  # noqa: E402
@@ -114,17 +115,18 @@ class Probe:
         assert spin_until(self.ex, lambda: bool(self.summaries), timeout_s)
         return decode("/twin/summary", self.summaries[-1])
 
+    def peak_sample(self, sc: Scenario, run_id: str, peak_N: float, i: int) -> None:
+        """One /ltd/couplings sample: ``peak_N`` compression in coupling m-1, 0.9 of it in m, 10 kN elsewhere."""
+        nc, m = sc.train.n_wagons, sc.train.middle_vehicle
+        f = np.full(nc, -1e4)
+        f[m - 2], f[m - 1] = -peak_N, -0.9 * peak_N
+        self.couplings.publish(msgs.joint_state(coupling_names(nc), np.zeros(nc), np.zeros(nc), f, i * 10**6, run_id))
 
-def _stream_forces(n: int, nc: int, front: int, rear: int, step_every: int, rng) -> tuple[np.ndarray, list[int]]:
-    """(n, nc) coupling forces, N: a compression staircase in the middle vehicle's couplings (a new peak every
-    ``step_every`` samples, smaller values between the steps) and random forces elsewhere; the new-peak rows."""
-    F = rng.uniform(-1e5, 2e5, (n, nc))
-    level = 1e5 + 3e5 * np.floor(np.arange(n) / step_every) / max(1, (n - 1) // step_every)   # 100 -> 400 kN
-    below = level - rng.uniform(1e3, 5e4, n)
-    F[:, front], F[:, rear] = -below, -0.95 * below
-    steps = list(range(0, n, step_every))
-    F[steps, front], F[steps, rear] = -level[steps], -0.95 * level[steps]
-    return F, steps
+    def indexes_at(self, front_N: float, run_id: str | None = None) -> JointState | None:
+        """The latest /twin/indexes (of ``run_id``, else of any run) for a front LCF of ``front_N``."""
+        got = [mm for _, mm in self.indexes if (run_id is None or mm.header.frame_id == run_id)
+               and mm.position[list(mm.name).index("lcf_front_N")] == front_N]
+        return got[-1] if got else None
 
 
 def test_summary_equals_library_twin_counts_match_and_other_runs_are_ignored(tmp_path, ros_node, model_dir):
@@ -135,7 +137,7 @@ def test_summary_equals_library_twin_counts_match_and_other_runs_are_ignored(tmp
     p = start(tmp_path, TWIN, {"model": str(model_dir), "run_id": RUN, "publish_rate_hz": LATENCY_RATE_HZ,
                                "derail_rate_hz": 5.0})
     n, nc, m = 3000, sc.train.n_wagons, sc.train.middle_vehicle
-    F, steps = _stream_forces(n, nc, m - 2, m - 1, 25, np.random.default_rng(5))
+    F, steps = staircase(n, nc, m - 2, m - 1, 25, seed=5)
     names = coupling_names(nc)
     sent: dict[int, int] = {}
     try:
@@ -155,7 +157,7 @@ def test_summary_equals_library_twin_counts_match_and_other_runs_are_ignored(tmp
                 sent[i] = time.monotonic_ns()
                 probe.couplings.publish(msgs.joint_state(names, np.zeros(nc), np.zeros(nc), F[i], i * 10**6, RUN))
 
-        cpu0 = _cpu_s(p.pid)
+        cpu0 = cpu_s(p.pid)
         th = threading.Thread(target=publish)
         th.start()
         spin_until(probe.ex, lambda: not th.is_alive(), 60.0)
@@ -163,7 +165,7 @@ def test_summary_equals_library_twin_counts_match_and_other_runs_are_ignored(tmp
         assert probe.couplings.wait_for_all_acked(Duration(seconds=30.0))
         assert spin_until(probe.ex, lambda: bool(probe.indexes) and probe.indexes[-1][1].header.stamp.sec * 10**9
                           + probe.indexes[-1][1].header.stamp.nanosec >= steps[-1] * 10**6, 30.0)
-        cpu_per_sample = (_cpu_s(p.pid) - cpu0) / (n + n // 10)
+        cpu_per_sample = (cpu_s(p.pid) - cpu0) / (n + n // 10)
         peak = (-F[:, m - 2].min(), -F[:, m - 1].min())
         refined = (peak[0] + 310.0, peak[1] + 420.0)             # the LTD finds the peak between its samples
         probe.ltd_summary(OTHER, sc, 1, {"lcf_front_N": 9e5, "lcf_rear_N": 9e5}, 2)   # ignored
@@ -231,14 +233,6 @@ def test_summary_equals_library_twin_counts_match_and_other_runs_are_ignored(tmp
     # machine (docs/twin.md); the bound leaves room for a CI machine up to 3x slower, and still catches a
     # per-sample prediction in the callback (several ms each).
     assert cpu_per_sample < 3e-3, cpu_per_sample
-
-
-def _cpu_s(pid: int) -> float:
-    """User + system CPU time (s) of a process (Linux /proc)."""
-    import os
-
-    f = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def test_out_of_range_flagged_stream_peaks_used_and_exit_after_run(tmp_path, ros_node, model_dir):
@@ -423,42 +417,30 @@ def test_a_later_runs_scenario_changes_neither_the_stream_nor_the_summary_of_the
     b_sc = _other_scenario(twin, a_sc, "pipelined-b")
     probe = Probe(node, ex)
     tn = _in_process_twin(ex, model_dir, count_wait_s=5.0)
-    nc, m = a_sc.train.n_wagons, a_sc.train.middle_vehicle
-    names = coupling_names(nc)
-
-    def sample(run: str, peak_N: float, i: int) -> None:
-        f = np.full(nc, -1e4)
-        f[m - 2], f[m - 1] = -peak_N, -0.9 * peak_N                  # couplings m-1 and m
-        probe.couplings.publish(msgs.joint_state(names, np.zeros(nc), np.zeros(nc), f, i * 10**6, run))
-
-    def indexes_at(front_N: float) -> JointState | None:
-        got = [mm for _, mm in probe.indexes if mm.position[list(mm.name).index("lcf_front_N")] == front_N]
-        return got[-1] if got else None
-
     try:
         assert probe.connected(), "probe and twin_node did not match"
         probe.scenario.publish(String(data=a_sc.to_yaml()))
         assert spin_until(ex, lambda: tn.scenario is not None and tn.scenario.id == a_sc.id, 10.0)
         for i in range(3):
-            sample("run-a", 2e5, i)
-        assert spin_until(ex, lambda: indexes_at(2e5) is not None, 20.0)
+            probe.peak_sample(a_sc, "run-a", 2e5, i)
+        assert spin_until(ex, lambda: probe.indexes_at(2e5) is not None, 20.0)
         probe.scenario.publish(String(data=b_sc.to_yaml()))           # run B's, before run A's summary
         assert spin_until(ex, lambda: tn.scenario.id == b_sc.id, 10.0)
-        sample("run-a", 3e5, 3)                                       # a new peak of A after B's scenario
-        assert spin_until(ex, lambda: indexes_at(3e5) is not None, 20.0)
+        probe.peak_sample(a_sc, "run-a", 3e5, 3)                      # a new peak of A after B's scenario
+        assert spin_until(ex, lambda: probe.indexes_at(3e5) is not None, 20.0)
         probe.ltd_summary("run-a", a_sc, 4, {"lcf_front_N": 3.1e5, "lcf_rear_N": 2.8e5}, 4 * 10**6)
         assert spin_until(ex, lambda: len(tn.summaries) == 1, 20.0)
         for i in range(2):                                            # run B, adopted after A's summary
-            sample("run-b", 2.5e5, i)
+            probe.peak_sample(a_sc, "run-b", 2.5e5, i)
         probe.ltd_summary("run-b", b_sc, 2, {"lcf_front_N": 2.6e5, "lcf_rear_N": 2.4e5}, 2 * 10**6)
         assert spin_until(ex, lambda: len(tn.summaries) == 2, 20.0)
     finally:
         _close(ex, tn)
-    col = list(indexes_at(3e5).name).index("DF_EN")
+    col = list(probe.indexes_at(3e5).name).index("DF_EN")
     _, a_stream, _ = _library(twin, a_sc, 3e5, 0.9 * 3e5)
     _, b_stream, _ = _library(twin, b_sc, 3e5, 0.9 * 3e5)
     assert a_stream.df_en != b_stream.df_en                           # the two scenarios' inputs differ
-    assert indexes_at(3e5).position[col] == a_stream.df_en
+    assert probe.indexes_at(3e5).position[col] == a_stream.df_en
     a, b = tn.summaries
     assert a.ok and a.run_id == "run-a" and a.scenario_id == a_sc.id, a.message
     _, one, d = _library(twin, a_sc, 3.1e5, 2.8e5)
@@ -482,39 +464,26 @@ def test_a_runs_streams_that_overtake_its_scenario_are_rebound_when_it_comes(ros
     b_sc = _other_scenario(twin, a_sc, "overtaken-b")
     probe = Probe(node, ex)
     tn = _in_process_twin(ex, model_dir, count_wait_s=5.0)
-    nc, m = a_sc.train.n_wagons, a_sc.train.middle_vehicle
-    names = coupling_names(nc)
-
-    def sample(run: str, peak_N: float, i: int) -> None:
-        f = np.full(nc, -1e4)
-        f[m - 2], f[m - 1] = -peak_N, -0.9 * peak_N
-        probe.couplings.publish(msgs.joint_state(names, np.zeros(nc), np.zeros(nc), f, i * 10**6, run))
-
-    def indexes_at(run: str, front_N: float) -> JointState | None:
-        got = [mm for _, mm in probe.indexes if mm.header.frame_id == run
-               and mm.position[list(mm.name).index("lcf_front_N")] == front_N]
-        return got[-1] if got else None
-
     try:
         assert probe.connected(), "probe and twin_node did not match"
         probe.scenario.publish(String(data=a_sc.to_yaml()))
         assert spin_until(ex, lambda: tn.scenario is not None and tn.scenario.id == a_sc.id, 10.0)
-        sample("run-a", 2e5, 0)
+        probe.peak_sample(a_sc, "run-a", 2e5, 0)
         probe.ltd_summary("run-a", a_sc, 1, {"lcf_front_N": 2e5, "lcf_rear_N": 1.8e5}, 10**6)
         assert spin_until(ex, lambda: len(tn.summaries) == 1, 20.0)
-        sample("run-b", 2.2e5, 0)                                    # B's stream before B's /scenario
+        probe.peak_sample(a_sc, "run-b", 2.2e5, 0)                    # B's stream before B's /scenario
         assert spin_until(ex, lambda: tn.run is not None and tn.run.run_id == "run-b", 10.0)
         assert tn.run.provisional and tn.run.inputs.scenario.id == a_sc.id
         probe.scenario.publish(String(data=b_sc.to_yaml()))
         assert spin_until(ex, lambda: tn.run.inputs.scenario.id == b_sc.id, 10.0)
         assert not tn.run.provisional
-        sample("run-b", 3e5, 1)                                      # a new peak of B after its scenario
-        assert spin_until(ex, lambda: indexes_at("run-b", 3e5) is not None, 20.0)
+        probe.peak_sample(a_sc, "run-b", 3e5, 1)                      # a new peak of B after its scenario
+        assert spin_until(ex, lambda: probe.indexes_at(3e5, "run-b") is not None, 20.0)
         probe.ltd_summary("run-b", b_sc, 2, {"lcf_front_N": 3.1e5, "lcf_rear_N": 2.8e5}, 2 * 10**6)
         assert spin_until(ex, lambda: len(tn.summaries) == 2, 20.0)
     finally:
         _close(ex, tn)
-    msg = indexes_at("run-b", 3e5)
+    msg = probe.indexes_at(3e5, "run-b")
     _, b_stream, _ = _library(twin, b_sc, 3e5, 0.9 * 3e5)
     _, a_stream, _ = _library(twin, a_sc, 3e5, 0.9 * 3e5)
     assert a_stream.df_en != b_stream.df_en and msg.position[list(msg.name).index("DF_EN")] == b_stream.df_en
